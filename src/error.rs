@@ -16,7 +16,11 @@ pub struct SourcePos {
 
 impl SourcePos {
     pub fn new(file: impl AsRef<Path>, line: u32, col: u32) -> Self {
-        Self { file: file.as_ref().to_path_buf(), line, col }
+        Self {
+            file: file.as_ref().to_path_buf(),
+            line,
+            col,
+        }
     }
 
     /// Position of a byte offset in `text`.
@@ -40,7 +44,10 @@ impl fmt::Display for SourcePos {
 pub enum Error {
     /// Bad input: a file that cannot be read or parsed, or a model or scenario that makes no sense.
     #[error("{}", fmt_input(.pos, .message))]
-    Input { pos: Option<SourcePos>, message: String },
+    Input {
+        pos: Option<SourcePos>,
+        message: String,
+    },
     /// A sample of the trajectory has no solution: no assembly, self-locking, singular position.
     #[error("{message}")]
     NoSolution { sample: usize, message: String },
@@ -59,12 +66,18 @@ fn fmt_input(pos: &Option<SourcePos>, message: &str) -> String {
 impl Error {
     /// Bad input at a known position.
     pub fn input_at(pos: SourcePos, message: impl Into<String>) -> Self {
-        Error::Input { pos: Some(pos), message: message.into() }
+        Error::Input {
+            pos: Some(pos),
+            message: message.into(),
+        }
     }
 
     /// Bad input without a position in a file (a command-line flag, say).
     pub fn input(message: impl Into<String>) -> Self {
-        Error::Input { pos: None, message: message.into() }
+        Error::Input {
+            pos: None,
+            message: message.into(),
+        }
     }
 
     /// The exit code of contract §3.

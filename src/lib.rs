@@ -8,10 +8,13 @@
 //! reusable workspace: kinematics (position, velocity, acceleration) → dynamics with friction solved
 //! by the chosen [`solve::Method`] → a report row.
 
+pub mod analysis;
+pub mod cli;
 pub mod constraints;
 pub mod error;
 pub mod friction;
 pub mod kinematics;
+pub mod linalg;
 pub mod model;
 pub mod report;
 pub mod scenario;

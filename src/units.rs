@@ -38,15 +38,17 @@ pub fn parse_quantity(text: &str) -> Result<Quantity, String> {
     let split = t
         .char_indices()
         .find(|&(i, c)| {
-            !(c.is_ascii_digit() || c == '.' || c == '+' || c == '-'
+            !(c.is_ascii_digit()
+                || c == '.'
+                || c == '+'
+                || c == '-'
                 || ((c == 'e' || c == 'E') && is_exponent(t, i)))
         })
         .map_or(t.len(), |(i, _)| i);
     let (num, unit) = t.split_at(split);
-    let value: f64 = num
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number with a unit (e.g. \"2000rpm\", \"5deg\", \"0.5m/s\")"))?;
+    let value: f64 = num.trim().parse().map_err(|_| {
+        format!("`{text}` is not a number with a unit (e.g. \"2000rpm\", \"5deg\", \"0.5m/s\")")
+    })?;
     if !value.is_finite() {
         return Err(format!("`{text}` is not finite"));
     }
@@ -73,13 +75,22 @@ pub fn parse_quantity(text: &str) -> Result<Quantity, String> {
             ))
         }
     };
-    Ok(Quantity { value: value * factor, dim: Some(dim) })
+    Ok(Quantity {
+        value: value * factor,
+        dim: Some(dim),
+    })
 }
 
 fn is_exponent(t: &str, i: usize) -> bool {
     // `e` is an exponent only between a digit and a digit or sign: "1e3", "2.5E-4".
-    let before = t[..i].chars().last().is_some_and(|c| c.is_ascii_digit() || c == '.');
-    let after = t[i + 1..].chars().next().is_some_and(|c| c.is_ascii_digit() || c == '+' || c == '-');
+    let before = t[..i]
+        .chars()
+        .last()
+        .is_some_and(|c| c.is_ascii_digit() || c == '.');
+    let after = t[i + 1..]
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_digit() || c == '+' || c == '-');
     before && after
 }
 

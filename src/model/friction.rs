@@ -46,6 +46,8 @@ pub struct FrictionSpec {
     pub preload: f64,
     /// v_s > 0: smooth sign ramp over |v| < v_s; 0: exact sign with sign(0) = 0.
     pub stiction_velocity: f64,
+    /// Radius of a spherical joint's ball (`ball_radius`), if given.
+    pub ball_radius: Option<f64>,
     /// Position of the `<tribo:friction>` element.
     pub pos: Pos,
 }

@@ -29,10 +29,23 @@ pub struct Collision {
 #[derive(Debug, Clone)]
 pub enum CollisionShape {
     /// Axis along the shape's local z.
-    Cylinder { radius: f64, length: f64 },
-    Box { size: Vector3<f64> },
-    Sphere { radius: f64 },
-    Capsule { radius: f64, length: f64 },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Box {
+        size: Vector3<f64>,
+    },
+    Sphere {
+        radius: f64,
+    },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
     /// A mesh file, not read unless a derived value needs it.
-    Mesh { filename: String, scale: Vector3<f64> },
+    Mesh {
+        filename: String,
+        scale: Vector3<f64>,
+    },
 }

@@ -56,6 +56,9 @@ pub struct Trajectory {
     /// Sample times, s, strictly increasing.
     pub time: Vec<f64>,
     pub columns: Vec<TrajectoryColumn>,
+    /// Position of the `trajectory` object in the scenario, for messages about it (None when not
+    /// read from a scenario file).
+    pub pos: Option<SourcePos>,
 }
 
 #[derive(Debug, Clone)]
@@ -69,10 +72,20 @@ pub struct TrajectoryColumn {
 #[derive(Debug, Clone)]
 pub enum Load {
     /// A force on a link, world frame, at a point given in the link frame.
-    Force { link: Named, point: Vector3<f64>, force: ForceValue },
+    Force {
+        link: Named,
+        point: Vector3<f64>,
+        force: ForceValue,
+    },
     /// A linear spring-damper between two points; force = k·(l − l0) + c·l̇ along the line, pulling
     /// the points together when positive.
-    Spring { a: Attach, b: Attach, stiffness: f64, rest_length: f64, damping: f64 },
+    Spring {
+        a: Attach,
+        b: Attach,
+        stiffness: f64,
+        rest_length: f64,
+        damping: f64,
+    },
 }
 
 /// A point on a link (`link` = "world" for a fixed point), in that link's frame.

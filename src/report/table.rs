@@ -1,0 +1,68 @@
+//! A readable terminal table: per sample the drive, its effort, and per joint the reaction
+//! magnitude and friction.
+
+use super::Report;
+use std::io::Write;
+
+pub fn write_table(report: &Report, out: &mut dyn Write) -> std::io::Result<()> {
+    let Some(first) = report.steps.first() else {
+        return writeln!(out, "no samples");
+    };
+    let mut head = vec!["#".to_string(), "t [s]".to_string()];
+    for (name, _) in &first.drive_positions.0 {
+        head.push(format!("{name} [deg|m]"));
+        head.push(format!("effort {name}"));
+    }
+    for (name, _) in &first.joints.0 {
+        head.push(format!("|F| {name} [N]"));
+        head.push(format!("friction {name}"));
+    }
+    head.push("iter".into());
+    let mut rows = vec![head];
+    for s in &report.steps {
+        let mut r = vec![s.index.to_string(), format!("{:.5}", s.time)];
+        for ((_, p), (_, e)) in s.drive_positions.0.iter().zip(&s.drive_efforts.0) {
+            r.push(format!("{:.2}", p.to_degrees()));
+            r.push(format!("{e:.3}"));
+        }
+        for (_, j) in &s.joints.0 {
+            let f = (j.force[0].powi(2) + j.force[1].powi(2) + j.force[2].powi(2)).sqrt();
+            r.push(format!("{f:.2}"));
+            r.push(format!("{:.4}", j.friction));
+        }
+        r.push(format!(
+            "{}{}",
+            s.iterations,
+            if s.flags.is_empty() { "" } else { " *" }
+        ));
+        rows.push(r);
+    }
+    let widths: Vec<usize> = (0..rows[0].len())
+        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+        .collect();
+    for r in &rows {
+        let line: Vec<String> = r
+            .iter()
+            .zip(&widths)
+            .map(|(v, w)| format!("{v:>w$}"))
+            .collect();
+        writeln!(out, "{}", line.join("  "))?;
+    }
+    writeln!(
+        out,
+        "\n{} samples, method {}, {} friction iterations, {:.3} ms solving{}",
+        report.summary.samples,
+        report.method,
+        report.summary.total_iterations,
+        report.summary.solve_seconds * 1e3,
+        if report.steps.iter().any(|s| !s.flags.is_empty()) {
+            "; * = flagged sample (see --format json)"
+        } else {
+            ""
+        }
+    )?;
+    for w in &report.summary.warnings {
+        writeln!(out, "warning [{}]: {}", w.code, w.message)?;
+    }
+    Ok(())
+}

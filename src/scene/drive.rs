@@ -1,0 +1,184 @@
+//! The drive schedule: at each sample, time and the prescribed position, velocity and
+//! acceleration of every driven joint.
+
+use crate::error::{Error, Result};
+use crate::model::{JointId, JointKind, Mechanism};
+use crate::scenario::{Drive, Named, Scenario};
+use crate::units::{Dim, Quantity};
+
+#[derive(Debug, Clone)]
+pub struct DriveSample {
+    pub time: f64,
+    pub position: Vec<f64>,
+    pub velocity: Vec<f64>,
+    pub acceleration: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Schedule {
+    /// Driven joints, in the order of the samples' vectors.
+    pub joints: Vec<JointId>,
+    pub samples: Vec<DriveSample>,
+}
+
+fn resolve_joint(mech: &Mechanism, named: &Named) -> Result<JointId> {
+    let id = mech.joint_id(&named.name).ok_or_else(|| {
+        let known: Vec<&str> = mech.joints.iter().map(|j| j.name.as_str()).collect();
+        let msg = format!(
+            "unknown joint `{}` (the mechanism has: {})",
+            named.name,
+            known.join(", ")
+        );
+        match &named.pos {
+            Some(p) => Error::input_at(p.clone(), msg),
+            None => Error::input(msg),
+        }
+    })?;
+    let kind = mech.joints[id].kind;
+    if !matches!(
+        kind,
+        JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
+    ) {
+        let msg = format!("joint `{}` is {} and cannot be driven: drive a revolute, continuous or prismatic joint", named.name, kind.name());
+        return Err(match &named.pos {
+            Some(p) => Error::input_at(p.clone(), msg),
+            None => Error::input(msg),
+        });
+    }
+    Ok(id)
+}
+
+/// Refuses a value whose unit does not fit the joint (rpm on a slider, m/s on a crank).
+fn check_dim(q: &Quantity, kind: JointKind, speed: bool, what: &str, named: &Named) -> Result<()> {
+    let Some(dim) = q.dim else { return Ok(()) };
+    let ok = match (kind, speed) {
+        (JointKind::Prismatic, false) => dim == Dim::Length,
+        (JointKind::Prismatic, true) => dim == Dim::LinearSpeed,
+        (_, false) => dim == Dim::Angle,
+        (_, true) => dim == Dim::AngularSpeed,
+    };
+    if ok {
+        return Ok(());
+    }
+    let want = match (kind, speed) {
+        (JointKind::Prismatic, false) => "a length (m, cm, mm)",
+        (JointKind::Prismatic, true) => "a linear speed (m/s, mm/s)",
+        (_, false) => "an angle (rad, deg, rev)",
+        (_, true) => "an angular speed (rad/s, rpm, deg/s)",
+    };
+    let msg = format!(
+        "the drive's {what} for {} joint `{}` must be {want}",
+        kind.name(),
+        named.name
+    );
+    Err(match &named.pos {
+        Some(p) => Error::input_at(p.clone(), msg),
+        None => Error::input(msg),
+    })
+}
+
+impl Schedule {
+    pub fn new(mech: &Mechanism, scenario: &Scenario) -> Result<Schedule> {
+        match &scenario.drive {
+            Drive::Constant {
+                joint,
+                speed,
+                start,
+                step,
+                steps,
+                ..
+            } => {
+                let id = resolve_joint(mech, joint)?;
+                let kind = mech.joints[id].kind;
+                check_dim(speed, kind, true, "speed", joint)?;
+                check_dim(start, kind, false, "start", joint)?;
+                check_dim(step, kind, false, "step", joint)?;
+                let samples = (0..*steps)
+                    .map(|k| {
+                        let offset = k as f64 * step.value;
+                        DriveSample {
+                            time: offset / speed.value,
+                            position: vec![start.value + offset],
+                            velocity: vec![speed.value],
+                            acceleration: vec![0.0],
+                        }
+                    })
+                    .collect();
+                Ok(Schedule {
+                    joints: vec![id],
+                    samples,
+                })
+            }
+            Drive::Trajectory(t) => {
+                let joints = t
+                    .columns
+                    .iter()
+                    .map(|c| resolve_joint(mech, &c.joint))
+                    .collect::<Result<Vec<_>>>()?;
+                let derived: Vec<(Vec<f64>, Vec<f64>)> = t
+                    .columns
+                    .iter()
+                    .map(|c| {
+                        let v = c
+                            .velocity
+                            .clone()
+                            .unwrap_or_else(|| differentiate(&t.time, &c.position));
+                        let a = c
+                            .acceleration
+                            .clone()
+                            .unwrap_or_else(|| differentiate(&t.time, &v));
+                        (v, a)
+                    })
+                    .collect();
+                let t0 = t.time.first().copied().unwrap_or(0.0);
+                let samples = (0..t.time.len())
+                    .map(|k| DriveSample {
+                        time: t.time[k] - t0,
+                        position: t.columns.iter().map(|c| c.position[k]).collect(),
+                        velocity: derived.iter().map(|d| d.0[k]).collect(),
+                        acceleration: derived.iter().map(|d| d.1[k]).collect(),
+                    })
+                    .collect();
+                Ok(Schedule { joints, samples })
+            }
+        }
+    }
+}
+
+/// Derivative of samples y(t) on a possibly non-uniform grid: the derivative of the parabola through
+/// three neighbouring points (central inside, one-sided at the ends), second-order accurate: the
+/// error is about h²·|y‴|/6 inside and h²·|y‴|/3 at the ends, h the step.
+pub fn differentiate(t: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = t.len();
+    if n < 2 {
+        return vec![0.0; n];
+    }
+    if n == 2 {
+        let d = (y[1] - y[0]) / (t[1] - t[0]);
+        return vec![d, d];
+    }
+    let parabola = |i0: usize, at: f64| {
+        let (x0, x1, x2) = (t[i0], t[i0 + 1], t[i0 + 2]);
+        let (y0, y1, y2) = (y[i0], y[i0 + 1], y[i0 + 2]);
+        y0 * (2.0 * at - x1 - x2) / ((x0 - x1) * (x0 - x2))
+            + y1 * (2.0 * at - x0 - x2) / ((x1 - x0) * (x1 - x2))
+            + y2 * (2.0 * at - x0 - x1) / ((x2 - x0) * (x2 - x1))
+    };
+    (0..n)
+        .map(|i| parabola(i.saturating_sub(1).min(n - 3), t[i]))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::differentiate;
+
+    #[test]
+    fn parabolas_are_differentiated_exactly() {
+        let t = [0.0, 0.1, 0.25, 0.3, 0.5];
+        let y: Vec<f64> = t.iter().map(|x| 3.0 * x * x - x + 2.0).collect();
+        for (d, x) in differentiate(&t, &y).iter().zip(t) {
+            assert!((d - (6.0 * x - 1.0)).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,78 @@
+//! Newton's method on R(λ) = 0 with the exact Jacobian φ_qᵀ − Σ dₖ ∇hₖᵀ Lₖ.
+//!
+//! For the paper's homogeneous laws a Newton step is the paper's step (design notes, fact 2); with a
+//! preload or a stiction ramp the tangent keeps the convergence quadratic where the paper's secant
+//! does not. Warm-started from an extrapolation of the previous samples, it usually needs one or two
+//! steps. A backtracking line search on the residual keeps it from wandering at kinks of the law
+//! (zero load, the switch of a two-end contact).
+
+use super::augmented::augmented;
+use super::residual::{relative_residual, residual};
+use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
+use nalgebra::DVector;
+
+const MAX_ITERATIONS: usize = 50;
+
+pub fn iterate(
+    p: &Problem,
+    criterion: Criterion,
+    ws: &mut Workspace,
+    lambda: &mut DVector<f64>,
+) -> Result<Solution, Failure> {
+    let mut m = ws.aug.clone();
+    let mut unused = DVector::zeros(p.b.len());
+    let (mut y, mut g) = (ws.y.clone(), ws.g.clone());
+    let mut res = relative_residual(p, lambda, ws);
+    if let Criterion::Relative(tol) = criterion {
+        if res <= tol {
+            return Ok(Solution {
+                iterations: 0,
+                residual: res,
+            });
+        }
+    }
+    for it in 1..=MAX_ITERATIONS {
+        ws.prev.copy_from(lambda);
+        augmented(p, lambda, None, false, &mut y, &mut g, &mut m, &mut unused);
+        if !ws.lu_aug.factor(&m) || ws.lu_aug.pivot_ratio < SINGULAR {
+            let pivot_ratio = ws.lu_aug.pivot_ratio;
+            let prev = ws.prev.clone();
+            let joints = locking_joints(p, ws, |p, skip, out| {
+                let (mut y, mut g, mut r) = (vec![0.0; 6], vec![0.0; 6], DVector::zeros(p.b.len()));
+                augmented(p, &prev, skip, false, &mut y, &mut g, out, &mut r)
+            });
+            return Err(Failure::SelfLocking {
+                joints,
+                pivot_ratio,
+            });
+        }
+        residual(p, lambda, ws);
+        let mut step = ws.r.clone();
+        ws.lu_aug.solve(&mut step);
+        let mut alpha = 1.0;
+        loop {
+            lambda.copy_from(&ws.prev);
+            lambda.axpy(-alpha, &step, 1.0);
+            let new_res = relative_residual(p, lambda, ws);
+            if new_res < res || alpha < 1e-3 {
+                res = new_res;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        let done = match criterion {
+            Criterion::Relative(tol) => res <= tol,
+            Criterion::AbsoluteStep(tol) => (&*lambda - &ws.prev).amax() < tol,
+        };
+        if done {
+            return Ok(Solution {
+                iterations: it,
+                residual: res,
+            });
+        }
+    }
+    Err(Failure::NoConvergence {
+        iterations: MAX_ITERATIONS,
+        residual: res,
+    })
+}
