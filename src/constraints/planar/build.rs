@@ -132,11 +132,11 @@ fn plane_frame(n: Vector3<f64>) -> PlaneFrame {
         n = -n;
     }
     let candidates = [Vector3::x(), Vector3::y(), Vector3::z()];
+    // The first world axis with the largest projection on the plane (x before y before z).
     let e1 = candidates
         .iter()
         .map(|c| c - n * n.dot(c))
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .expect("three candidates")
+        .fold(Vector3::zeros(), |best: Vector3<f64>, v| if v.norm() > best.norm() + 1e-12 { v } else { best })
         .normalize();
     let e2 = n.cross(&e1);
     PlaneFrame { e1, e2, n }
@@ -310,5 +310,29 @@ pub fn build(mech: &Mechanism, frame: PlaneFrame, driven: &[JointId]) -> PlanarM
         rows,
         mimic_rows,
         drivers,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::plane_frame;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn plane_frame_keeps_world_x_and_y_for_a_mechanism_in_the_xy_plane() {
+        // Regression: ties between candidate axes once picked y as e1, rotating plane coordinates.
+        for n in [Vector3::z(), -Vector3::z()] {
+            let f = plane_frame(n);
+            assert_eq!(f.e1, Vector3::x());
+            assert_eq!(f.e2, Vector3::y());
+            assert_eq!(f.n, Vector3::z());
+        }
+    }
+
+    #[test]
+    fn plane_frame_is_right_handed_for_a_tilted_normal() {
+        let f = plane_frame(Vector3::new(0.3, -0.2, 0.9));
+        assert!((f.e1.cross(&f.e2) - f.n).norm() < 1e-12);
+        assert!(f.e1.dot(&f.n).abs() < 1e-12);
     }
 }

@@ -1,0 +1,86 @@
+//! Kinematics checked against finite differences of the position solution: velocities (eq. 3)
+//! against central differences of q, accelerations (eq. 4) against central differences of q̇.
+//! The position solve is Newton on φ = 0 and shares no code path with γ.
+
+use tribo::analysis::{Analysis, Options};
+use tribo::scenario::{Drive, Named, Scenario};
+use tribo::scene::{ModelChoice, Scene};
+use tribo::units::Quantity;
+
+fn scene(urdf: &str, joint: &str, speed: f64, start: f64, step: f64, steps: usize) -> Scene {
+    let mech = tribo::urdf::read_urdf(std::path::Path::new(urdf)).expect("shipped URDF reads");
+    let scenario = Scenario {
+        gravity: nalgebra::Vector3::new(0.0, -9.80665, 0.0),
+        drive: Drive::Constant {
+            joint: Named { name: joint.into(), pos: None },
+            speed: Quantity::si(speed),
+            start: Quantity::si(start),
+            step: Quantity::si(step),
+            steps,
+            pos: None,
+        },
+        loads: vec![],
+        source: None,
+    };
+    Scene::new(mech, &scenario, ModelChoice::Auto).expect("scene builds")
+}
+
+/// States at θ − h, θ, θ + h, as (q, q̇, q̈).
+fn three_states(s: &Scene) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let mut a = Analysis::new(s);
+    (0..3)
+        .map(|k| {
+            a.sample(k, &Options::default()).expect("sample solves");
+            (a.kin.q.as_slice().to_vec(), a.kin.qd.as_slice().to_vec(), a.kin.qdd.as_slice().to_vec())
+        })
+        .collect()
+}
+
+fn check_against_differences(urdf: &str, joint: &str) {
+    let speed = 150.0; // rad/s
+    let h = 1e-5; // rad
+    for theta in [0.3, 1.4, 2.9, 4.0, 5.5] {
+        let s = scene(urdf, joint, speed, theta - h, h, 3);
+        let st = three_states(&s);
+        let dt = h / speed;
+        let (q_m, q_0, q_p) = (&st[0].0, &st[1].0, &st[2].0);
+        let (qd_m, qd_0, qd_p) = (&st[0].1, &st[1].1, &st[2].1);
+        let vscale = qd_0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let ascale = st[1].2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..q_0.len() {
+            let fd_v = (q_p[i] - q_m[i]) / (2.0 * dt);
+            assert!((fd_v - qd_0[i]).abs() < 1e-6 * vscale, "{urdf} θ={theta} q̇[{i}]: {} vs fd {fd_v}", qd_0[i]);
+            let fd_a = (qd_p[i] - qd_m[i]) / (2.0 * dt);
+            assert!((fd_a - st[1].2[i]).abs() < 1e-5 * ascale, "{urdf} θ={theta} q̈[{i}]: {} vs fd {fd_a}", st[1].2[i]);
+        }
+    }
+}
+
+#[test]
+fn slider_crank_rates_match_finite_differences() {
+    check_against_differences("robots/slider_crank.urdf", "crank_joint");
+}
+
+#[test]
+fn four_bar_rates_match_finite_differences() {
+    check_against_differences("robots/four_bar.urdf", "crank_joint");
+}
+
+#[test]
+fn slider_crank_closes_its_loop_at_every_sample() {
+    // The piston pin must stay on the piston axis (y = 0) and at distance l from the crank pin.
+    let s = scene("robots/slider_crank.urdf", "crank_joint", 209.44, 0.0, 0.1, 63);
+    let mut a = Analysis::new(&s);
+    for k in 0..63 {
+        a.sample(k, &Options::default()).unwrap();
+        let q = a.kin.q.as_slice();
+        let theta = 0.1 * k as f64;
+        // Closed form: piston x = r cos θ + sqrt(l² − r² sin² θ).
+        let (r, l) = (0.0762, 0.286);
+        let x = r * theta.cos() + (l * l - (r * theta.sin()).powi(2)).sqrt();
+        let link = s.mechanism.link_id("piston").unwrap();
+        let piston = 3 * s.model.body_of_link[link].unwrap();
+        assert!((q[piston] - x).abs() < 1e-12, "sample {k}: {} vs {x}", q[piston]);
+        assert!(q[piston + 1].abs() < 1e-12);
+    }
+}
