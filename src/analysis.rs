@@ -35,6 +35,8 @@ impl Default for Options {
     }
 }
 
+/// Samples used by the warm-start extrapolation (a polynomial of degree HISTORY − 1).
+const HISTORY: usize = 3;
 /// Relative speed below which a joint counts as at rest (sign(0) = 0).
 const ZERO_SPEED: f64 = 1e-10;
 /// Largest change of a driven angle (rad) taken in one assembly step; longer moves are split.
@@ -195,9 +197,14 @@ impl<'s> Analysis<'s> {
         let time = self.scene.schedule.samples[k].time;
         let mut flags = Vec::new();
         let (problem, relative_velocity, signs) = self.problem(k, &mut flags);
-        let mut lambda = self
-            .extrapolate(time)
-            .unwrap_or_else(|| DVector::zeros(problem.b.len()));
+        // Warm start: this sample's frictionless multipliers (one solve with the LU of φ_q that the
+        // kinematics left) plus the friction part extrapolated from the previous samples.
+        let mut frictionless = problem.b.clone();
+        self.kin.lu.solve_transpose(&mut frictionless);
+        let mut lambda = frictionless.clone();
+        if let Some(delta) = self.extrapolate(time) {
+            lambda += delta;
+        }
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
         let solution = solve::solve(
             &problem,
@@ -228,8 +235,8 @@ impl<'s> Analysis<'s> {
             }
             friction[j] = value;
         }
-        self.history.push((time, lambda.clone()));
-        if self.history.len() > 3 {
+        self.history.push((time, &lambda - &frictionless));
+        if self.history.len() > HISTORY {
             self.history.remove(0);
         }
         Ok(SampleResult {
@@ -264,7 +271,7 @@ impl<'s> Analysis<'s> {
         }
     }
 
-    /// Polynomial extrapolation of the last multipliers to `time` (Newton's warm start).
+    /// Polynomial extrapolation of the last samples' friction part of λ to `time`.
     fn extrapolate(&self, time: f64) -> Option<DVector<f64>> {
         let h = &self.history;
         if h.is_empty() {

@@ -637,6 +637,10 @@ fn table_errors() {
         "s.json:3:62: `loads[0].magnitude.unit` must be one of s or ms, not \"sec\""
     );
     assert_eq!(
+        magnitude(r#"{"points": [[0, 1]], "against": "time", "unit": "e3s"}"#),
+        "s.json:3:62: `loads[0].magnitude.unit` must be one of s or ms, not \"e3s\""
+    );
+    assert_eq!(
         magnitude(r#"{"points": [[0, 1], [0, 2]], "against": "time"}"#),
         "s.json:3:34: `loads[0].magnitude.points[1]` has x = 0, not greater than the previous point's: x must increase strictly"
     );
@@ -762,7 +766,7 @@ fn trajectory_errors_point_into_the_csv_file() {
     );
     assert_eq!(
         run("time,j,j.vel\n0,0,1\n"),
-        "{dir}/t.csv:1:6: joint `j` has no `.vel` or `.acc` column, which are then differentiated from the positions; that needs at least two samples, and this file has one"
+        "{dir}/t.csv:1:6: joint `j` has no `j.acc` column, so it is differentiated from the positions, which needs at least two samples; this file has one"
     );
     // With both derivatives given, one sample is enough.
     let (_dir, path) = dir_with(&[("t.csv", "time,j,j.vel,j.acc\n0,0,1,2\n")]);

@@ -8,7 +8,9 @@ use tribo::model::{FrictionLaw, JointKind, Mechanism, ValueSource};
 use tribo::urdf::{parse_urdf, read_urdf};
 
 fn fixture(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/urdf").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/urdf")
+        .join(name)
 }
 
 /// A `<robot>` whose body lines start at line 2, so positions can be read off the test.
@@ -33,7 +35,10 @@ fn fails_at(text: &str, line_col: &str, words: &[&str]) {
     assert_eq!(err.exit_code(), 2, "{err}");
     let msg = err.to_string();
     let prefix = format!("t.urdf:{line_col}: ");
-    assert!(msg.starts_with(&prefix), "expected the prefix {prefix:?} in: {msg}\n--- in ---\n{text}");
+    assert!(
+        msg.starts_with(&prefix),
+        "expected the prefix {prefix:?} in: {msg}\n--- in ---\n{text}"
+    );
     for word in words {
         assert!(msg.contains(word), "expected {word:?} in: {msg}");
     }
@@ -68,7 +73,10 @@ fn slider_crank_imports() {
     let crank = &m.links[1];
     assert_relative_eq!(crank.mass, 2.26);
     assert_relative_eq!(crank.com, Vector3::new(0.0381, 0.0, 0.0));
-    assert_relative_eq!(crank.inertia, Matrix3::from_diagonal(&Vector3::new(7.0625e-4, 0.00544, 0.00544)));
+    assert_relative_eq!(
+        crank.inertia,
+        Matrix3::from_diagonal(&Vector3::new(7.0625e-4, 0.00544, 0.00544))
+    );
     let rod = &m.links[2];
     assert_relative_eq!(rod.mass, 3.36);
     // rpy = (0, 0, pi/2) turns the principal axes: ixx and iyy swap in link axes.
@@ -93,7 +101,10 @@ fn slider_crank_imports() {
     assert_eq!(ends, [(0, 1), (1, 2), (0, 3), (2, 3)]);
 
     let crank_pin = &m.joints[1];
-    assert_relative_eq!(crank_pin.origin.translation.vector, Vector3::new(0.0762, 0.0, 0.0));
+    assert_relative_eq!(
+        crank_pin.origin.translation.vector,
+        Vector3::new(0.0762, 0.0, 0.0)
+    );
     // "0 0 2" is normalised.
     assert_relative_eq!(crank_pin.axis.into_inner(), Vector3::z());
     assert_eq!(crank_pin.child_origin, nalgebra::Isometry3::identity());
@@ -109,7 +120,11 @@ fn slider_crank_imports() {
     let poses = m.reference_poses();
     let rod_end = poses[2] * pin.origin;
     let piston_end = poses[3] * pin.child_origin;
-    assert_relative_eq!(rod_end.translation.vector, piston_end.translation.vector, epsilon = 1e-12);
+    assert_relative_eq!(
+        rod_end.translation.vector,
+        piston_end.translation.vector,
+        epsilon = 1e-12
+    );
 
     // Friction: values and where they came from.
     let f = m.joints[0].friction.as_ref().unwrap();
@@ -117,8 +132,14 @@ fn slider_crank_imports() {
     assert_eq!(f.law, FrictionLaw::FrictionCircle);
     let r = f.pin_radius.as_ref().unwrap();
     assert_eq!(r.value, 0.02);
-    assert_eq!(r.source, ValueSource::Geometry("collision cylinder #1 of link crank".into()));
-    assert_eq!(f.pos.as_ref().unwrap().to_string(), format!("{}:60:5", path.display()));
+    assert_eq!(
+        r.source,
+        ValueSource::Geometry("collision cylinder #1 of link crank".into())
+    );
+    assert_eq!(
+        f.pos.as_ref().unwrap().to_string(),
+        format!("{}:56:5", path.display())
+    );
 
     let f = m.joints[1].friction.as_ref().unwrap();
     assert_eq!(f.law, FrictionLaw::Linear);
@@ -126,14 +147,20 @@ fn slider_crank_imports() {
     assert_eq!(f.stiction_velocity, 0.01);
     let r = f.pin_radius.as_ref().unwrap();
     assert_eq!(r.value, 0.0125);
-    assert_eq!(r.source, ValueSource::Geometry("collision cylinder #2 of link rod".into()));
+    assert_eq!(
+        r.source,
+        ValueSource::Geometry("collision cylinder #2 of link rod".into())
+    );
 
     let f = m.joints[2].friction.as_ref().unwrap();
     assert_eq!(f.mu, 0.1);
     assert!(f.pin_radius.is_none());
     let arm = f.reaction_arm.as_ref().unwrap();
     assert_relative_eq!(arm.value, 0.1);
-    assert_eq!(arm.source, ValueSource::Geometry("extent along the axis of collision box #1 of link piston".into()));
+    assert_eq!(
+        arm.source,
+        ValueSource::Geometry("extent along the axis of collision box #1 of link piston".into())
+    );
 
     let f = m.joints[3].friction.as_ref().unwrap();
     assert_eq!(f.mu, 0.25);
@@ -141,11 +168,20 @@ fn slider_crank_imports() {
     assert_eq!(f.bending_arm, Some(0.04));
     let r = f.pin_radius.as_ref().unwrap();
     assert_eq!(r.value, 0.01);
-    assert_eq!(r.source, ValueSource::Geometry("collision cylinder #3 of link rod".into()));
+    assert_eq!(
+        r.source,
+        ValueSource::Geometry("collision cylinder #3 of link rod".into())
+    );
 
     // Positions of elements.
-    assert_eq!(m.links[1].pos.as_ref().unwrap().to_string(), format!("{}:7:3", path.display()));
-    assert_eq!(m.joints[3].pos.as_ref().unwrap().to_string(), format!("{}:82:3", path.display()));
+    assert_eq!(
+        m.links[1].pos.as_ref().unwrap().to_string(),
+        format!("{}:7:3", path.display())
+    );
+    assert_eq!(
+        m.joints[3].pos.as_ref().unwrap().to_string(),
+        format!("{}:78:3", path.display())
+    );
 }
 
 #[test]
@@ -179,7 +215,11 @@ fn rpy_is_yaw_pitch_roll_about_fixed_axes() {
         * Rotation3::from_axis_angle(&Vector3::y_axis(), -0.7)
         * Rotation3::from_axis_angle(&Vector3::x_axis(), 0.3);
     let origin = m.joints[0].origin;
-    assert_relative_eq!(origin.rotation.to_rotation_matrix(), expected, epsilon = 1e-14);
+    assert_relative_eq!(
+        origin.rotation.to_rotation_matrix(),
+        expected,
+        epsilon = 1e-14
+    );
     assert_relative_eq!(origin.translation.vector, Vector3::new(1.0, 2.0, 3.0));
     let direct = Rotation3::from_euler_angles(0.3, -0.7, 1.9);
     assert_relative_eq!(direct, expected, epsilon = 1e-14);
@@ -234,15 +274,28 @@ fn loop_joint_defaults_and_child_origin() {
     assert!(l.is_loop);
     assert_eq!(l.kind, JointKind::Spherical);
     assert_relative_eq!(l.axis.into_inner(), Vector3::x());
-    assert_relative_eq!(l.child_origin.translation.vector, Vector3::new(0.0, 0.5, 0.0));
+    assert_relative_eq!(
+        l.child_origin.translation.vector,
+        Vector3::new(0.0, 0.5, 0.0)
+    );
     assert_relative_eq!(l.child_origin.rotation.angle(), 1.0, epsilon = 1e-14);
     let f = l.friction.as_ref().unwrap();
     assert_eq!(f.ball_radius, Some(0.01));
     assert_eq!(f.preload, 0.2);
     assert!(f.pin_radius.is_none());
     // A plain joint without <axis> has URDF's default axis.
-    let text = robot(&[A, B, r#"<joint name="j" type="revolute">"#, PARENT_A, CHILD_B, END]);
-    assert_relative_eq!(parse(&text).unwrap().joints[0].axis.into_inner(), Vector3::x());
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        CHILD_B,
+        END,
+    ]);
+    assert_relative_eq!(
+        parse(&text).unwrap().joints[0].axis.into_inner(),
+        Vector3::x()
+    );
 }
 
 #[test]
@@ -263,7 +316,10 @@ fn mimic_is_read() {
     ]);
     let m = parse(&text).unwrap();
     let mimic = m.joints[1].mimic.as_ref().unwrap();
-    assert_eq!((mimic.leader.as_str(), mimic.multiplier, mimic.offset), ("j", -2.0, 0.0));
+    assert_eq!(
+        (mimic.leader.as_str(), mimic.multiplier, mimic.offset),
+        ("j", -2.0, 0.0)
+    );
     assert_eq!(mimic.pos.as_ref().unwrap().to_string(), "t.urdf:12:3");
 }
 
@@ -316,7 +372,13 @@ fn cylinder(xyz: &str, rpy: &str, radius: f64) -> String {
 
 fn pin_radius(text: &str) -> (f64, ValueSource) {
     let m = parse(text).unwrap_or_else(|e| panic!("{e}"));
-    let r = m.joints[0].friction.as_ref().unwrap().pin_radius.clone().unwrap();
+    let r = m.joints[0]
+        .friction
+        .as_ref()
+        .unwrap()
+        .pin_radius
+        .clone()
+        .unwrap();
     (r.value, r.source)
 }
 
@@ -327,7 +389,13 @@ fn pin_radius_from_a_coaxial_cylinder_of_the_child() {
     let off = cylinder("0.05 0 0", "-1.5707963267948966 0 0", 0.5);
     let good = cylinder("0 0.02 0", "-1.5707963267948966 0 0", 0.004);
     let text = pin_case(&[boxed, &off, &good], &[]);
-    assert_eq!(pin_radius(&text), (0.004, ValueSource::Geometry("collision cylinder #3 of link b".into())));
+    assert_eq!(
+        pin_radius(&text),
+        (
+            0.004,
+            ValueSource::Geometry("collision cylinder #3 of link b".into())
+        )
+    );
     // rpy written with 4 decimals (3.7e-6 rad off) still counts as parallel.
     let rounded = cylinder("0 0 0", "1.5708 0 0", 0.004);
     assert_eq!(pin_radius(&pin_case(&[&rounded], &[])).0, 0.004);
@@ -337,7 +405,13 @@ fn pin_radius_from_a_coaxial_cylinder_of_the_child() {
 fn pin_radius_from_the_parent_when_the_child_has_none() {
     let parent = cylinder("0.2 0 0", "1.5707963267948966 0 0", 0.006);
     let text = pin_case(&[], &[&parent]);
-    assert_eq!(pin_radius(&text), (0.006, ValueSource::Geometry("collision cylinder #1 of link a".into())));
+    assert_eq!(
+        pin_radius(&text),
+        (
+            0.006,
+            ValueSource::Geometry("collision cylinder #1 of link a".into())
+        )
+    );
 }
 
 #[test]
@@ -361,9 +435,18 @@ fn pin_radius_of_a_loop_joint_child_uses_child_origin() {
         END_LOOP,
     ]);
     let m = parse(&text).unwrap();
-    let r = m.joints[1].friction.as_ref().unwrap().pin_radius.clone().unwrap();
+    let r = m.joints[1]
+        .friction
+        .as_ref()
+        .unwrap()
+        .pin_radius
+        .clone()
+        .unwrap();
     assert_eq!(r.value, 0.007);
-    assert_eq!(r.source, ValueSource::Geometry("collision cylinder #1 of link b".into()));
+    assert_eq!(
+        r.source,
+        ValueSource::Geometry("collision cylinder #1 of link b".into())
+    );
 }
 
 #[test]
@@ -375,21 +458,35 @@ fn pin_radius_tag_wins_over_geometry() {
 
 #[test]
 fn pin_radius_missing_is_an_error_naming_the_joint_and_both_fixes() {
-    // Line 7 of pin_case with no collisions is the <tribo:friction>.
+    // The <tribo:friction> is on line 11 of pin_case, plus one line per collision.
     let off = cylinder("0.01 0 0", "1.5707963267948966 0 0", 0.004);
     fails_at(
         &pin_case(&[&off], &[]),
-        "10:3",
-        &["joint 'pin'", "pin_radius=", "collision cylinder", "nearest", "cylinder #1 of link b"],
+        "12:3",
+        &[
+            "joint 'pin'",
+            "pin_radius=",
+            "collision cylinder",
+            "nearest",
+            "cylinder #1 of link b",
+        ],
     );
-    fails_at(&pin_case(&[], &[]), "9:3", &["joint 'pin'", "pin_radius=", "collision cylinder"]);
+    fails_at(
+        &pin_case(&[], &[]),
+        "11:3",
+        &["joint 'pin'", "pin_radius=", "collision cylinder"],
+    );
 }
 
 #[test]
 fn coaxial_cylinders_that_disagree_are_an_error() {
     let one = cylinder("0 0 0", "1.5707963267948966 0 0", 0.004);
     let two = cylinder("0 0.1 0", "-1.5707963267948966 0 0", 0.005);
-    fails_at(&pin_case(&[&one, &two], &[]), "11:3", &["joint 'pin'", "disagree", "#1", "#2", "pin_radius="]);
+    fails_at(
+        &pin_case(&[&one, &two], &[]),
+        "13:3",
+        &["joint 'pin'", "disagree", "#1", "#2", "pin_radius="],
+    );
 }
 
 #[test]
@@ -406,13 +503,20 @@ fn reaction_arm_from_geometry_or_none() {
             r#"  <tribo:friction mu="0.2"/>"#,
             END,
         ]);
-        parse(&robot(&lines)).unwrap().joints[0].friction.clone().unwrap().reaction_arm
+        parse(&robot(&lines)).unwrap().joints[0]
+            .friction
+            .clone()
+            .unwrap()
+            .reaction_arm
     };
     let boxed = r#"  <collision><geometry><box size="0.1 0.3 0.1"/></geometry></collision>"#;
     let mesh = r#"  <collision><geometry><mesh filename="package://x/slider.stl"/></geometry></collision>"#;
     let arm = slide(&[mesh, boxed]).unwrap();
     assert_relative_eq!(arm.value, 0.3);
-    assert_eq!(arm.source, ValueSource::Geometry("extent along the axis of collision box #2 of link b".into()));
+    assert_eq!(
+        arm.source,
+        ValueSource::Geometry("extent along the axis of collision box #2 of link b".into())
+    );
     assert!(slide(&[mesh]).is_none());
     assert!(slide(&[]).is_none());
 }
@@ -422,7 +526,14 @@ fn reaction_arm_from_geometry_or_none() {
 
 #[test]
 fn unknown_links_in_tree_and_loop_joints() {
-    let text = robot(&[A, B, r#"<joint name="j" type="revolute">"#, r#"  <parent link="zz"/>"#, CHILD_B, END]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        r#"  <parent link="zz"/>"#,
+        CHILD_B,
+        END,
+    ]);
     fails_at(&text, "5:11", &["joint 'j'", "unknown parent link 'zz'"]);
     let text = robot(&[
         A,
@@ -436,7 +547,11 @@ fn unknown_links_in_tree_and_loop_joints() {
         r#"  <child link="piston"/>"#,
         END_LOOP,
     ]);
-    fails_at(&text, "10:10", &["joint 'l'", "unknown child link 'piston'"]);
+    fails_at(
+        &text,
+        "10:10",
+        &["joint 'l'", "unknown child link 'piston'"],
+    );
 }
 
 #[test]
@@ -454,7 +569,17 @@ fn a_link_with_two_parents() {
         r#"  <child link="c"/>"#,
         END,
     ]);
-    fails_at(&text, "11:3", &["link 'c' has two parents", "'j2'", "'j1'", "line 5", "tribo:loop_joint"]);
+    fails_at(
+        &text,
+        "11:3",
+        &[
+            "link 'c' has two parents",
+            "'j2'",
+            "'j1'",
+            "line 5",
+            "tribo:loop_joint",
+        ],
+    );
 }
 
 #[test]
@@ -464,13 +589,25 @@ fn a_cycle_of_tree_joints() {
             "<joint name=\"{name}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{child}\"/></joint>"
         )
     };
-    let (j1, j2, j3) = (joint("j1", "a", "b"), joint("j2", "b", "c"), joint("j3", "c", "b"));
+    let (j1, j2, j3) = (
+        joint("j1", "a", "b"),
+        joint("j2", "b", "c"),
+        joint("j3", "c", "b"),
+    );
     // a is the root; b and c form a cycle that j3 closes.
     let text = robot(&[A, B, C, &j1, &j2, &j3]);
-    fails_at(&text, "7:1", &["link 'b' has two parents"]);
-    let (j1, j2, j3) = (joint("j1", "a", "b"), joint("j2", "b", "c"), joint("j3", "c", "a"));
+    fails_at(&text, "7:52", &["link 'b' has two parents", "'j3'"]);
+    let (j1, j2, j3) = (
+        joint("j1", "a", "b"),
+        joint("j2", "b", "c"),
+        joint("j3", "c", "a"),
+    );
     let text = robot(&[A, B, C, &j1, &j2, &j3]);
-    fails_at(&text, "7:1", &["cycle", "a -> b -> c -> a", "'j3'", "tribo:loop_joint"]);
+    fails_at(
+        &text,
+        "7:1",
+        &["cycle", "a -> b -> c -> a", "'j3'", "tribo:loop_joint"],
+    );
 }
 
 #[test]
@@ -484,7 +621,11 @@ fn a_link_not_connected_to_the_root() {
         CHILD_B,
         END,
     ]);
-    fails_at(&text, "4:1", &["link 'c'", "not connected to the root link 'a'"]);
+    fails_at(
+        &text,
+        "4:1",
+        &["link 'c'", "not connected to the root link 'a'"],
+    );
 }
 
 #[test]
@@ -513,7 +654,13 @@ fn no_links() {
 
 #[test]
 fn a_joint_from_a_link_to_itself() {
-    let text = robot(&[A, r#"<joint name="j" type="revolute">"#, PARENT_A, r#"  <child link="a"/>"#, END]);
+    let text = robot(&[
+        A,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        r#"  <child link="a"/>"#,
+        END,
+    ]);
     fails_at(&text, "5:3", &["joint 'j'", "itself"]);
 }
 
@@ -531,7 +678,11 @@ fn non_positive_mass_hints_at_a_massless_frame() {
         "</link>",
     ]);
     fails_at(&text, "4:11", &["mass must be positive", "omit <inertial>"]);
-    fails_at(&text.replace(r#"value="0""#, r#"value="-2""#), "4:11", &["mass must be positive"]);
+    fails_at(
+        &text.replace(r#"value="0""#, r#"value="-2""#),
+        "4:11",
+        &["mass must be positive"],
+    );
 }
 
 #[test]
@@ -547,7 +698,11 @@ fn non_physical_inertia() {
         ])
     };
     let text = link(r#"    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="-1"/>"#);
-    fails_at(&text, "5:5", &["inertia is not physical", "positive semi-definite"]);
+    fails_at(
+        &text,
+        "5:5",
+        &["inertia is not physical", "positive semi-definite"],
+    );
     let text = link(r#"    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="2.5"/>"#);
     fails_at(&text, "5:5", &["inertia is not physical", "triangle"]);
     let text = link(r#"    <inertia ixx="1" ixy="3" ixz="0" iyy="1" iyz="0" izz="1"/>"#);
@@ -556,7 +711,15 @@ fn non_physical_inertia() {
 
 #[test]
 fn zero_axis() {
-    let text = robot(&[A, B, r#"<joint name="j" type="prismatic">"#, PARENT_A, CHILD_B, r#"  <axis xyz="0 0 0"/>"#, END]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="prismatic">"#,
+        PARENT_A,
+        CHILD_B,
+        r#"  <axis xyz="0 0 0"/>"#,
+        END,
+    ]);
     fails_at(&text, "7:9", &["prismatic joint 'j'", "zero axis"]);
     let text = robot(&[
         A,
@@ -576,15 +739,57 @@ fn zero_axis() {
 
 #[test]
 fn numbers_that_are_not_numbers_or_not_finite() {
-    let joint = |line: &str| robot(&[A, B, r#"<joint name="j" type="revolute">"#, PARENT_A, CHILD_B, line, END]);
-    fails_at(&joint(r#"  <origin xyz="0 nan 0"/>"#), "7:11", &["xyz=\"0 nan 0\"", "'nan' is not a finite number"]);
-    fails_at(&joint(r#"  <origin rpy="0 0 x"/>"#), "7:11", &["'x' is not a number"]);
-    fails_at(&joint(r#"  <origin xyz="0 0"/>"#), "7:11", &["expected 3 numbers"]);
-    fails_at(&joint(r#"  <axis xyz="1 0 inf"/>"#), "7:9", &["not a finite number"]);
-    fails_at(&joint(r#"  <limit lower="-1" upper="one" effort="1" velocity="1"/>"#), "7:21", &["upper", "'one' is not a number"]);
-    fails_at(&joint(r#"  <dynamics damping="0.1" friction="lots"/>"#), "7:28", &["friction", "not a number"]);
-    fails_at(&joint(r#"  <tribo:friction mu="0.3" pin_radius="1e999"/>"#), "7:29", &["pin_radius", "not a finite number"]);
-    fails_at(&joint(r#"  <tribo:friction mu="x"/>"#), "7:19", &["mu=\"x\"", "not a number"]);
+    let joint = |line: &str| {
+        robot(&[
+            A,
+            B,
+            r#"<joint name="j" type="revolute">"#,
+            PARENT_A,
+            CHILD_B,
+            line,
+            END,
+        ])
+    };
+    fails_at(
+        &joint(r#"  <origin xyz="0 nan 0"/>"#),
+        "7:11",
+        &["xyz=\"0 nan 0\"", "'nan' is not a finite number"],
+    );
+    fails_at(
+        &joint(r#"  <origin rpy="0 0 x"/>"#),
+        "7:11",
+        &["'x' is not a number"],
+    );
+    fails_at(
+        &joint(r#"  <origin xyz="0 0"/>"#),
+        "7:11",
+        &["expected 3 numbers"],
+    );
+    fails_at(
+        &joint(r#"  <axis xyz="1 0 inf"/>"#),
+        "7:9",
+        &["not a finite number"],
+    );
+    fails_at(
+        &joint(r#"  <limit lower="-1" upper="one" effort="1" velocity="1"/>"#),
+        "7:21",
+        &["upper", "'one' is not a number"],
+    );
+    fails_at(
+        &joint(r#"  <dynamics damping="0.1" friction="lots"/>"#),
+        "7:27",
+        &["friction", "not a number"],
+    );
+    fails_at(
+        &joint(r#"  <tribo:friction mu="0.3" pin_radius="1e999"/>"#),
+        "7:28",
+        &["pin_radius", "not a finite number"],
+    );
+    fails_at(
+        &joint(r#"  <tribo:friction mu="x"/>"#),
+        "7:19",
+        &["mu=\"x\"", "not a number"],
+    );
     let text = robot(&[
         A,
         B,
@@ -599,7 +804,7 @@ fn numbers_that_are_not_numbers_or_not_finite() {
         r#"  <mimic joint="j" multiplier="two"/>"#,
         END,
     ]);
-    fails_at(&text, "12:21", &["multiplier", "not a number"]);
+    fails_at(&text, "12:20", &["multiplier", "not a number"]);
     let text = robot(&[
         r#"<link name="a">"#,
         "  <inertial>",
@@ -636,24 +841,64 @@ fn numbers_that_are_not_numbers_or_not_finite() {
 
 #[test]
 fn negative_dynamics() {
-    let text = robot(&[A, B, r#"<joint name="j" type="revolute">"#, PARENT_A, CHILD_B, r#"  <dynamics damping="-0.1"/>"#, END]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        CHILD_B,
+        r#"  <dynamics damping="-0.1"/>"#,
+        END,
+    ]);
     fails_at(&text, "7:13", &["damping must not be negative"]);
 }
 
 #[test]
 fn mimic_of_an_unknown_joint() {
-    let text = robot(&[A, B, r#"<joint name="j" type="revolute">"#, PARENT_A, CHILD_B, r#"  <mimic joint="ghost"/>"#, END]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        CHILD_B,
+        r#"  <mimic joint="ghost"/>"#,
+        END,
+    ]);
     fails_at(&text, "7:10", &["joint 'j' mimics unknown joint 'ghost'"]);
 }
 
 #[test]
 fn joint_types() {
-    let typed = |ty: &str| robot(&[A, B, &format!(r#"<joint name="j" type="{ty}">"#), PARENT_A, CHILD_B, END]);
-    fails_at(&typed("floating"), "4:17", &["'floating' is not supported", "fixed to the world"]);
-    fails_at(&typed("planar"), "4:17", &["'planar' is not supported", "constrained mechanisms"]);
+    let typed = |ty: &str| {
+        robot(&[
+            A,
+            B,
+            &format!(r#"<joint name="j" type="{ty}">"#),
+            PARENT_A,
+            CHILD_B,
+            END,
+        ])
+    };
+    fails_at(
+        &typed("floating"),
+        "4:17",
+        &["'floating' is not supported", "fixed to the world"],
+    );
+    fails_at(
+        &typed("planar"),
+        "4:17",
+        &["'planar' is not supported", "constrained mechanisms"],
+    );
     fails_at(&typed("hinge"), "4:17", &["unknown joint type 'hinge'"]);
-    let text = robot(&[A, B, r#"<tribo:loop_joint name="l" type="universal">"#, PARENT_A, CHILD_B, END_LOOP]);
-    fails_at(&text, "4:29", &["unknown joint type 'universal'"]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<tribo:loop_joint name="l" type="universal">"#,
+        PARENT_A,
+        CHILD_B,
+        END_LOOP,
+    ]);
+    fails_at(&text, "4:28", &["unknown joint type 'universal'"]);
     let text = robot(&[A, B, r#"<joint name="j">"#, PARENT_A, CHILD_B, END]);
     fails_at(&text, "4:1", &["type=\"...\""]);
 }
@@ -663,21 +908,64 @@ fn joint_types() {
 
 /// Link a, link b and a joint of type `ty` whose line 7 is `friction`.
 fn friction_case(ty: &str, friction: &str) -> String {
-    robot(&[A, B, &format!(r#"<joint name="j" type="{ty}">"#), PARENT_A, CHILD_B, AXIS_Z, friction, END])
+    robot(&[
+        A,
+        B,
+        &format!(r#"<joint name="j" type="{ty}">"#),
+        PARENT_A,
+        CHILD_B,
+        AXIS_Z,
+        friction,
+        END,
+    ])
 }
 
 #[test]
 fn friction_attributes_on_the_wrong_joint_type() {
     let cases = [
-        ("prismatic", r#"  <tribo:friction mu="0.2" pin_radius="0.01"/>"#, 29, "pin_radius applies to revolute and continuous"),
-        ("prismatic", r#"  <tribo:friction mu="0.2" model="linear"/>"#, 29, "model applies to revolute"),
-        ("prismatic", r#"  <tribo:friction mu="0.2" thrust_radius="0.01"/>"#, 29, "thrust_radius"),
-        ("prismatic", r#"  <tribo:friction mu="0.2" bending_arm="0.01"/>"#, 29, "bending_arm"),
-        ("revolute", r#"  <tribo:friction mu="0.2" pin_radius="1" reaction_arm="0.01"/>"#, 44, "reaction_arm applies to prismatic"),
-        ("continuous", r#"  <tribo:friction mu="0.2" pin_radius="1" ball_radius="0.01"/>"#, 44, "ball_radius applies to spherical"),
+        (
+            "prismatic",
+            r#"  <tribo:friction mu="0.2" pin_radius="0.01"/>"#,
+            28,
+            "pin_radius applies to revolute and continuous",
+        ),
+        (
+            "prismatic",
+            r#"  <tribo:friction mu="0.2" model="linear"/>"#,
+            28,
+            "model applies to revolute",
+        ),
+        (
+            "prismatic",
+            r#"  <tribo:friction mu="0.2" thrust_radius="0.01"/>"#,
+            28,
+            "thrust_radius",
+        ),
+        (
+            "prismatic",
+            r#"  <tribo:friction mu="0.2" bending_arm="0.01"/>"#,
+            28,
+            "bending_arm",
+        ),
+        (
+            "revolute",
+            r#"  <tribo:friction mu="0.2" pin_radius="1" reaction_arm="0.01"/>"#,
+            43,
+            "reaction_arm applies to prismatic",
+        ),
+        (
+            "continuous",
+            r#"  <tribo:friction mu="0.2" pin_radius="1" ball_radius="0.01"/>"#,
+            43,
+            "ball_radius applies to spherical",
+        ),
     ];
     for (ty, line, col, words) in cases {
-        fails_at(&friction_case(ty, line), &format!("8:{col}"), &[words, "joint 'j'", ty]);
+        fails_at(
+            &friction_case(ty, line),
+            &format!("8:{col}"),
+            &[words, "joint 'j'", ty],
+        );
     }
     let text = robot(&[
         A,
@@ -692,20 +980,44 @@ fn friction_attributes_on_the_wrong_joint_type() {
         r#"  <tribo:friction mu="0.2" pin_radius="0.01"/>"#,
         END_LOOP,
     ]);
-    fails_at(&text, "11:29", &["pin_radius", "spherical joint 'l'"]);
+    fails_at(&text, "11:28", &["pin_radius", "spherical joint 'l'"]);
 }
 
 #[test]
 fn friction_values_out_of_range() {
     let cases = [
-        (r#"  <tribo:friction mu="-0.1" pin_radius="1"/>"#, 19, "mu must not be negative"),
-        (r#"  <tribo:friction mu="0.1" pin_radius="0"/>"#, 29, "pin_radius must be positive"),
-        (r#"  <tribo:friction mu="0.1" pin_radius="1" preload="-1"/>"#, 44, "preload must not be negative"),
-        (r#"  <tribo:friction mu="0.1" pin_radius="1" bending_arm="0"/>"#, 44, "bending_arm must be positive"),
-        (r#"  <tribo:friction mu="0.1" pin_radius="1" model="tanh"/>"#, 44, "unknown friction model 'tanh'"),
+        (
+            r#"  <tribo:friction mu="-0.1" pin_radius="1"/>"#,
+            19,
+            "mu must not be negative",
+        ),
+        (
+            r#"  <tribo:friction mu="0.1" pin_radius="0"/>"#,
+            28,
+            "pin_radius must be positive",
+        ),
+        (
+            r#"  <tribo:friction mu="0.1" pin_radius="1" preload="-1"/>"#,
+            43,
+            "preload must not be negative",
+        ),
+        (
+            r#"  <tribo:friction mu="0.1" pin_radius="1" bending_arm="0"/>"#,
+            43,
+            "bending_arm must be positive",
+        ),
+        (
+            r#"  <tribo:friction mu="0.1" pin_radius="1" model="tanh"/>"#,
+            43,
+            "unknown friction model 'tanh'",
+        ),
     ];
     for (line, col, words) in cases {
-        fails_at(&friction_case("revolute", line), &format!("8:{col}"), &[words]);
+        fails_at(
+            &friction_case("revolute", line),
+            &format!("8:{col}"),
+            &[words],
+        );
     }
 }
 
@@ -713,23 +1025,52 @@ fn friction_values_out_of_range() {
 fn friction_tag_mistakes() {
     fails_at(
         &friction_case("revolute", r#"  <tribo:friction mu="0.1" radius="1"/>"#),
-        "8:29",
+        "8:28",
         &["unknown attribute 'radius'", "pin_radius"],
     );
-    fails_at(&friction_case("revolute", r#"  <tribo:friction pin_radius="1"/>"#), "8:3", &["needs mu="]);
-    let two = r#"  <tribo:friction mu="0.1" pin_radius="1"/><tribo:friction mu="0.2" pin_radius="1"/>"#;
-    fails_at(&friction_case("revolute", two), "8:45", &["appears twice"]);
-    fails_at(&friction_case("fixed", r#"  <tribo:friction mu="0.1"/>"#), "8:3", &["fixed joint 'j'"]);
+    fails_at(
+        &friction_case("revolute", r#"  <tribo:friction pin_radius="1"/>"#),
+        "8:3",
+        &["needs mu="],
+    );
+    let two =
+        r#"  <tribo:friction mu="0.1" pin_radius="1"/><tribo:friction mu="0.2" pin_radius="1"/>"#;
+    fails_at(&friction_case("revolute", two), "8:44", &["appears twice"]);
+    fails_at(
+        &friction_case("fixed", r#"  <tribo:friction mu="0.1"/>"#),
+        "8:3",
+        &["fixed joint 'j'"],
+    );
 }
 
 #[test]
 fn tribo_tags_in_the_wrong_place() {
     let text = robot(&[A, r#"<tribo:friction mu="0.1"/>"#]);
-    fails_at(&text, "3:1", &["<tribo:friction> belongs inside a <joint> or a <tribo:loop_joint>"]);
-    let text = robot(&[r#"<link name="a">"#, r#"  <tribo:friction mu="0.1"/>"#, "</link>"]);
+    fails_at(
+        &text,
+        "3:1",
+        &["<tribo:friction> belongs inside a <joint> or a <tribo:loop_joint>"],
+    );
+    let text = robot(&[
+        r#"<link name="a">"#,
+        r#"  <tribo:friction mu="0.1"/>"#,
+        "</link>",
+    ]);
     fails_at(&text, "3:3", &["belongs inside a <joint>"]);
-    let text = robot(&[A, B, r#"<joint name="j" type="revolute">"#, PARENT_A, CHILD_B, r#"  <tribo:child_origin xyz="0 0 0"/>"#, END]);
-    fails_at(&text, "7:3", &["<tribo:child_origin> belongs inside a <tribo:loop_joint>"]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        CHILD_B,
+        r#"  <tribo:child_origin xyz="0 0 0"/>"#,
+        END,
+    ]);
+    fails_at(
+        &text,
+        "7:3",
+        &["<tribo:child_origin> belongs inside a <tribo:loop_joint>"],
+    );
     let text = robot(&[
         A,
         B,
@@ -751,8 +1092,16 @@ fn tribo_tags_in_the_wrong_place() {
 fn tribo_namespace_mistakes() {
     let text = robot(&[A]).replace("urn:tribo:urdf:1", "urn:tribo:urdf:2");
     let text = text.replace("</robot>", "<tribo:loop_joint/>\n</robot>");
-    fails_at(&text, "3:1", &["namespace 'urn:tribo:urdf:2'", "xmlns:tribo=\"urn:tribo:urdf:1\""]);
-    let text = robot(&[A, r#"<tribo:friction mu="0.1"/>"#]).replace(r#" xmlns:tribo="urn:tribo:urdf:1""#, "");
+    fails_at(
+        &text,
+        "3:1",
+        &[
+            "namespace 'urn:tribo:urdf:2'",
+            "xmlns:tribo=\"urn:tribo:urdf:1\"",
+        ],
+    );
+    let text = robot(&[A, r#"<tribo:friction mu="0.1"/>"#])
+        .replace(r#" xmlns:tribo="urn:tribo:urdf:1""#, "");
     fails_at(&text, "3:2", &["not well-formed XML", "xmlns:tribo"]);
 }
 
@@ -765,21 +1114,50 @@ fn standard_structure_mistakes() {
     fails_at(&text, "4:1", &["<joint> needs a <child> element"]);
     let text = robot(&[r#"<link>"#, "</link>"]);
     fails_at(&text, "2:1", &["<link> needs a name="]);
-    let text = robot(&[r#"<link name="a">"#, r#"  <collision><geometry><cone radius="1"/></geometry></collision>"#, "</link>"]);
-    fails_at(&text, "3:26", &["unknown geometry <cone>"]);
-    let text = robot(&[r#"<link name="a">"#, r#"  <collision><geometry><cylinder radius="1"/></geometry></collision>"#, "</link>"]);
-    fails_at(&text, "3:26", &["length=\"...\""]);
-    let text = robot(&[r#"<link name="a">"#, r#"  <collision><geometry><sphere radius="-1"/></geometry></collision>"#, "</link>"]);
-    fails_at(&text, "3:34", &["radius must not be negative"]);
+    let text = robot(&[
+        r#"<link name="a">"#,
+        r#"  <collision><geometry><cone radius="1"/></geometry></collision>"#,
+        "</link>",
+    ]);
+    fails_at(&text, "3:24", &["unknown geometry <cone>"]);
+    let text = robot(&[
+        r#"<link name="a">"#,
+        r#"  <collision><geometry><cylinder radius="1"/></geometry></collision>"#,
+        "</link>",
+    ]);
+    fails_at(&text, "3:24", &["length=\"...\""]);
+    let text = robot(&[
+        r#"<link name="a">"#,
+        r#"  <collision><geometry><sphere radius="-1"/></geometry></collision>"#,
+        "</link>",
+    ]);
+    fails_at(&text, "3:32", &["radius must not be negative"]);
     let text = robot(&[
         r#"<link name="a">"#,
         r#"  <inertial><mass value="1"/></inertial>"#,
         "</link>",
     ]);
     fails_at(&text, "3:3", &["<inertial> needs a <inertia> element"]);
-    let text = robot(&[A, B, r#"<joint name="j" type="revolute">"#, PARENT_A, CHILD_B, AXIS_Z, AXIS_Z, END]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        CHILD_B,
+        AXIS_Z,
+        AXIS_Z,
+        END,
+    ]);
     fails_at(&text, "8:3", &["only one <axis>"]);
-    let text = robot(&[A, B, r#"<joint name="j" type="revolute">"#, PARENT_A, CHILD_B, r#"  <origin quat_xyzw="0 0 0 1"/>"#, END]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        CHILD_B,
+        r#"  <origin quat_xyzw="0 0 0 1"/>"#,
+        END,
+    ]);
     fails_at(&text, "7:11", &["quat_xyzw needs <robot version=\"1.1\">"]);
 }
 
@@ -788,16 +1166,27 @@ fn not_a_urdf() {
     fails_at("", "1:1", &["empty"]);
     fails_at("   \n  ", "1:1", &["empty"]);
     fails_at("garbage", "1:1", &["not well-formed XML"]);
-    fails_at("<robot name='x'>\n  <link name='a'>\n</robot>", "3:3", &["not well-formed XML"]);
-    fails_at("<sdf version='1.6'/>", "1:1", &["expected a URDF <robot> element, found <sdf>"]);
-    fails_at("<robot", "1:7", &["not well-formed XML"]);
+    fails_at(
+        "<robot name='x'>\n  <link name='a'>\n</robot>",
+        "3:1",
+        &["not well-formed XML", "'link'"],
+    );
+    fails_at(
+        "<sdf version='1.6'/>",
+        "1:1",
+        &["expected a URDF <robot> element, found <sdf>"],
+    );
+    fails_at("<robot", "1:1", &["not well-formed XML"]);
 }
 
 #[test]
 fn garbage_never_panics() {
     let good = std::fs::read_to_string(fixture("slider_crank.urdf")).unwrap();
     // Every prefix of a good file, and a few byte-level manglings of it.
-    for cut in (0..good.len()).step_by(7).filter(|&c| good.is_char_boundary(c)) {
+    for cut in (0..good.len())
+        .step_by(7)
+        .filter(|&c| good.is_char_boundary(c))
+    {
         let _ = parse(&good[..cut]);
     }
     let mangled = [
@@ -808,7 +1197,11 @@ fn garbage_never_panics() {
         good.replace("link", "joint"),
         good.replace("joint", "link"),
         "<robot>".repeat(10_000),
-        format!("<robot name='x'>{}{}</robot>", "<link name='a'>".repeat(1000), "</link>".repeat(1000)),
+        format!(
+            "<robot name='x'>{}{}</robot>",
+            "<link name='a'>".repeat(1000),
+            "</link>".repeat(1000)
+        ),
         "\u{feff}<robot name='x'><link name='a'/></robot>".to_string(),
         "<!DOCTYPE robot [<!ENTITY e 'a'>]><robot name='x'><link name='&e;'/></robot>".to_string(),
     ];
@@ -824,10 +1217,18 @@ fn garbage_never_panics() {
 fn files_that_are_not_text_or_missing() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bin.urdf");
-    std::fs::write(&path, b"<robot name='x'>\n  <link name='\xff\xfe'/>\n</robot>").unwrap();
+    std::fs::write(
+        &path,
+        b"<robot name='x'>\n  <link name='\xff\xfe'/>\n</robot>",
+    )
+    .unwrap();
     let err = read_urdf(&path).unwrap_err();
     assert_eq!(err.exit_code(), 2);
-    assert!(err.to_string().starts_with(&format!("{}:2:15: ", path.display())), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with(&format!("{}:2:15: ", path.display())),
+        "{err}"
+    );
     assert!(err.to_string().contains("not UTF-8"));
     let err = read_urdf(&dir.path().join("missing.urdf")).unwrap_err();
     assert_eq!(err.exit_code(), 2);

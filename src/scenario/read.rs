@@ -3,7 +3,7 @@
 //! The text is read twice: serde_json parses it into a [`Value`] (and reports syntax errors with
 //! its own line and column), and [`locate`] indexes the same text with byte offsets, so that
 //! every later complaint (an unknown key, a bad unit, a step of the wrong sign, a missing file)
-//! points at `file:line:col` of the value concerned. The two trees are walked together by [`At`].
+//! points at `file:line:col` of the value concerned. The two trees are walked together.
 //!
 //! Units are resolved here ([`parse_quantity`]); names of joints and links are kept with their
 //! positions ([`Named`]) and resolved when the scene is built, where the mechanism is known.
@@ -616,20 +616,15 @@ fn trajectory_from(csv: &Csv, pos: Option<SourcePos>) -> Result<Trajectory> {
             ),
         ));
     }
-    let mut columns: Vec<(usize, TrajectoryColumn)> = Vec::new();
+    // Position columns: (csv column, joint).
+    let mut columns: Vec<(usize, Named)> = Vec::new();
     for (c, cell) in header.iter().enumerate().skip(1) {
         if !(cell.text.ends_with(".vel") || cell.text.ends_with(".acc")) {
             let joint = Named {
                 name: cell.text.clone(),
                 pos: Some(csv.pos(cell)),
             };
-            let column = TrajectoryColumn {
-                joint,
-                position: Vec::new(),
-                velocity: None,
-                acceleration: None,
-            };
-            columns.push((c, column));
+            columns.push((c, joint));
         }
     }
     if columns.is_empty() {
@@ -652,7 +647,7 @@ fn trajectory_from(csv: &Csv, pos: Option<SourcePos>) -> Result<Trajectory> {
             (_, Some(b)) => (b, 2),
             _ => continue,
         };
-        let Some(k) = columns.iter().position(|(_, col)| col.joint.name == base) else {
+        let Some(k) = columns.iter().position(|(_, joint)| joint.name == base) else {
             return Err(csv.error(
                 cell,
                 format!("column `{}` has no position column `{base}`", cell.text),
@@ -684,21 +679,28 @@ fn trajectory_from(csv: &Csv, pos: Option<SourcePos>) -> Result<Trajectory> {
         }
     }
     let mut out = Vec::with_capacity(columns.len());
-    for ((c, mut column), [position, velocity, acceleration]) in columns.into_iter().zip(data) {
-        let derived = velocity.is_empty() || acceleration.is_empty();
-        if derived && n < 2 {
+    for ((c, joint), [position, velocity, acceleration]) in columns.into_iter().zip(data) {
+        if n < 2 && (velocity.is_empty() || acceleration.is_empty()) {
+            let missing: Vec<String> = [(&velocity, "vel"), (&acceleration, "acc")]
+                .iter()
+                .filter(|(v, _)| v.is_empty())
+                .map(|(_, s)| format!("`{}.{s}`", joint.name))
+                .collect();
             return Err(csv.error(
                 &header[c],
                 format!(
-                    "joint `{}` has no `.vel` or `.acc` column, which are then differentiated from the positions; that needs at least two samples, and this file has one",
-                    column.joint.name
+                    "joint `{}` has no {} column, so it is differentiated from the positions, which needs at least two samples; this file has one",
+                    joint.name,
+                    missing.join(" or ")
                 ),
             ));
         }
-        column.position = position;
-        column.velocity = (!velocity.is_empty()).then_some(velocity);
-        column.acceleration = (!acceleration.is_empty()).then_some(acceleration);
-        out.push(column);
+        out.push(TrajectoryColumn {
+            joint,
+            position,
+            velocity: (!velocity.is_empty()).then_some(velocity),
+            acceleration: (!acceleration.is_empty()).then_some(acceleration),
+        });
     }
     Ok(Trajectory {
         file: csv.file.clone(),
@@ -852,11 +854,16 @@ fn table_unit(u: &At, axis: TableAxis) -> Result<(f64, Dim)> {
         ),
         TableAxis::Time => (&[Dim::Time], "s or ms"),
     };
-    match parse_quantity(&format!("1{}", s.trim())) {
+    // A unit name alone: "1" + unit parses as one of that unit. No unit has digits, signs or
+    // points, and without them "e3s" cannot turn into the number "1e3" with unit "s".
+    let unit = s.trim();
+    let is_a_unit_name =
+        !unit.is_empty() && !unit.contains(|c: char| c.is_ascii_digit() || "+-.".contains(c));
+    match parse_quantity(&format!("1{unit}")) {
         Ok(Quantity {
             value,
             dim: Some(dim),
-        }) if dims.contains(&dim) && !s.trim().is_empty() => Ok((value, dim)),
+        }) if is_a_unit_name && dims.contains(&dim) => Ok((value, dim)),
         _ => Err(u.fail(format_args!("must be one of {list}, not \"{s}\""))),
     }
 }

@@ -151,6 +151,17 @@ fn subtree(src: &Src, top: Node) -> Result<()> {
             element(src, node)?;
         }
         if src.is_std(node) || node == top {
+            // No standard element of a link or a joint holds text; urdf-rs would choke on it.
+            if let Some(text) = node
+                .children()
+                .find(|c| c.is_text() && !c.text().unwrap_or("").trim().is_empty())
+            {
+                let shown: String = text.text().unwrap_or("").trim().chars().take(20).collect();
+                return Err(src.err(
+                    text,
+                    format!("unexpected text '{shown}' in <{}>", src.qname(node)),
+                ));
+            }
             let children: Vec<Node> = node.children().filter(Node::is_element).collect();
             stack.extend(children.into_iter().rev());
         }

@@ -13,7 +13,28 @@ use roxmltree::Node;
 /// silently ignored).
 pub(super) fn check_placement(src: &Src, robot: Node) -> Result<()> {
     for node in robot.descendants().filter(Node::is_element) {
+        // roxmltree takes `<:axis>` for `<axis>`; urdf-rs's reader refuses it with no position.
+        let qname = src.qname(node);
+        let whole = &src.text[node.range()];
+        let closing = whole
+            .rfind("</")
+            .map_or(qname, |at| whole[at + 2..].trim_end_matches('>').trim_end());
+        if qname.starts_with(':') {
+            return Err(src.err(node, format!("malformed element name '{qname}'")));
+        }
+        if !whole.ends_with("/>") && closing != qname {
+            return Err(src.err(
+                node,
+                format!("<{qname}> is closed by a malformed tag '</{closing}>'"),
+            ));
+        }
         for attr in node.attributes() {
+            let attr_qname = &src.text[attr.range_qname()];
+            if attr_qname.starts_with(':') {
+                return Err(
+                    src.err_attr_node(attr, format!("malformed attribute name '{attr_qname}'"))
+                );
+            }
             if attr.namespace() == Some(TRIBO_NS) {
                 let msg = format!(
                     "unknown attribute '{}': tribo defines no attributes on other elements",
@@ -22,7 +43,6 @@ pub(super) fn check_placement(src: &Src, robot: Node) -> Result<()> {
                 return Err(src.err_attr_node(attr, msg));
             }
         }
-        let qname = src.qname(node);
         let ns = node.tag_name().namespace();
         if ns != Some(TRIBO_NS) {
             let prefixed = qname.starts_with("tribo:");

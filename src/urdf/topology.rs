@@ -142,7 +142,14 @@ fn cycle(
         }
         members.push(p);
     }
+    // Parent to child, from the cycle's first link in file order.
     members.reverse();
+    let first = members
+        .iter()
+        .enumerate()
+        .min_by_key(|(_, l)| **l)
+        .map_or(0, |(i, _)| i);
+    members.rotate_left(first);
     let names: Vec<&str> = members
         .iter()
         .chain([&members[0]])
