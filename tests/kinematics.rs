@@ -12,7 +12,10 @@ fn scene(urdf: &str, joint: &str, speed: f64, start: f64, step: f64, steps: usiz
     let scenario = Scenario {
         gravity: nalgebra::Vector3::new(0.0, -9.80665, 0.0),
         drive: Drive::Constant {
-            joint: Named { name: joint.into(), pos: None },
+            joint: Named {
+                name: joint.into(),
+                pos: None,
+            },
             speed: Quantity::si(speed),
             start: Quantity::si(start),
             step: Quantity::si(step),
@@ -31,7 +34,11 @@ fn three_states(s: &Scene) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     (0..3)
         .map(|k| {
             a.sample(k, &Options::default()).expect("sample solves");
-            (a.kin.q.as_slice().to_vec(), a.kin.qd.as_slice().to_vec(), a.kin.qdd.as_slice().to_vec())
+            (
+                a.kin.q.as_slice().to_vec(),
+                a.kin.qd.as_slice().to_vec(),
+                a.kin.qdd.as_slice().to_vec(),
+            )
         })
         .collect()
 }
@@ -49,9 +56,17 @@ fn check_against_differences(urdf: &str, joint: &str) {
         let ascale = st[1].2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for i in 0..q_0.len() {
             let fd_v = (q_p[i] - q_m[i]) / (2.0 * dt);
-            assert!((fd_v - qd_0[i]).abs() < 1e-6 * vscale, "{urdf} θ={theta} q̇[{i}]: {} vs fd {fd_v}", qd_0[i]);
+            assert!(
+                (fd_v - qd_0[i]).abs() < 1e-6 * vscale,
+                "{urdf} θ={theta} q̇[{i}]: {} vs fd {fd_v}",
+                qd_0[i]
+            );
             let fd_a = (qd_p[i] - qd_m[i]) / (2.0 * dt);
-            assert!((fd_a - st[1].2[i]).abs() < 1e-5 * ascale, "{urdf} θ={theta} q̈[{i}]: {} vs fd {fd_a}", st[1].2[i]);
+            assert!(
+                (fd_a - st[1].2[i]).abs() < 1e-5 * ascale,
+                "{urdf} θ={theta} q̈[{i}]: {} vs fd {fd_a}",
+                st[1].2[i]
+            );
         }
     }
 }
@@ -69,7 +84,14 @@ fn four_bar_rates_match_finite_differences() {
 #[test]
 fn slider_crank_closes_its_loop_at_every_sample() {
     // The piston pin must stay on the piston axis (y = 0) and at distance l from the crank pin.
-    let s = scene("robots/slider_crank.urdf", "crank_joint", 209.44, 0.0, 0.1, 63);
+    let s = scene(
+        "robots/slider_crank.urdf",
+        "crank_joint",
+        209.44,
+        0.0,
+        0.1,
+        63,
+    );
     let mut a = Analysis::new(&s);
     for k in 0..63 {
         a.sample(k, &Options::default()).unwrap();
@@ -80,7 +102,11 @@ fn slider_crank_closes_its_loop_at_every_sample() {
         let x = r * theta.cos() + (l * l - (r * theta.sin()).powi(2)).sqrt();
         let link = s.mechanism.link_id("piston").unwrap();
         let piston = 3 * s.model.body_of_link[link].unwrap();
-        assert!((q[piston] - x).abs() < 1e-12, "sample {k}: {} vs {x}", q[piston]);
+        assert!(
+            (q[piston] - x).abs() < 1e-12,
+            "sample {k}: {} vs {x}",
+            q[piston]
+        );
         assert!(q[piston + 1].abs() < 1e-12);
     }
 }

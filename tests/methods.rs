@@ -1,10 +1,10 @@
 //! The three solution methods agree to their tolerance; without friction nothing iterates.
 
+use std::path::Path;
 use tribo::analysis::{Analysis, Options};
 use tribo::report::Report;
 use tribo::scene::{ModelChoice, Scene};
 use tribo::solve::{Criterion, Method};
-use std::path::Path;
 
 fn shipped(name: &str, mu: Option<f64>) -> Scene {
     let mut mech = tribo::urdf::read_urdf(Path::new(&format!("robots/{name}.urdf"))).unwrap();
@@ -15,12 +15,19 @@ fn shipped(name: &str, mu: Option<f64>) -> Scene {
             }
         }
     }
-    let scenario = tribo::scenario::read::read_scenario(Path::new(&format!("robots/{name}.json"))).unwrap();
+    let scenario =
+        tribo::scenario::read::read_scenario(Path::new(&format!("robots/{name}.json"))).unwrap();
     Scene::new(mech, &scenario, ModelChoice::Auto).unwrap()
 }
 
 fn run(scene: &Scene, method: Method, tol: f64) -> Report {
-    Analysis::new(scene).run(&Options { method, criterion: Criterion::Relative(tol), link_states: false }).unwrap()
+    Analysis::new(scene)
+        .run(&Options {
+            method,
+            criterion: Criterion::Relative(tol),
+            link_states: false,
+        })
+        .unwrap()
 }
 
 /// Largest difference of drive efforts and reaction components over the trajectory, relative to the
@@ -57,7 +64,11 @@ fn three_methods_agree_on_the_slider_crank() {
         for method in [Method::Paper, Method::FixedPoint] {
             let other = run(&scene, method, 1e-12);
             let d = worst_difference(&newton, &other);
-            assert!(d < 1e-9, "μ = {mu}, {:?}: relative difference {d:e}", method);
+            assert!(
+                d < 1e-9,
+                "μ = {mu}, {:?}: relative difference {d:e}",
+                method
+            );
         }
     }
 }
@@ -80,7 +91,10 @@ fn without_friction_no_sample_iterates() {
         for method in [Method::Newton, Method::Paper, Method::FixedPoint] {
             let r = run(&scene, method, 1e-10);
             assert_eq!(r.summary.total_iterations, 0, "{name} {method:?}");
-            assert!(r.steps.iter().all(|s| s.joints.0.iter().all(|(_, j)| j.friction == 0.0)));
+            assert!(r
+                .steps
+                .iter()
+                .all(|s| s.joints.0.iter().all(|(_, j)| j.friction == 0.0)));
         }
     }
 }
@@ -89,7 +103,9 @@ fn without_friction_no_sample_iterates() {
 fn iteration_counts_order_as_in_the_paper() {
     // Table 2: the conventional method needs several times the iterations of the paper's method.
     let scene = shipped("slider_crank", Some(0.3));
-    let fp = run(&scene, Method::FixedPoint, 1e-10).summary.total_iterations;
+    let fp = run(&scene, Method::FixedPoint, 1e-10)
+        .summary
+        .total_iterations;
     let paper = run(&scene, Method::Paper, 1e-10).summary.total_iterations;
     let newton = run(&scene, Method::Newton, 1e-10).summary.total_iterations;
     assert!(fp > 2 * paper, "fixed-point {fp} vs paper {paper}");

@@ -365,8 +365,9 @@ fn pin_case(b_collisions: &[&str], a_collisions: &[&str]) -> String {
 
 /// A collision cylinder on one line.
 fn cylinder(xyz: &str, rpy: &str, radius: f64) -> String {
+    let shape = format!(r#"<cylinder radius="{radius}" length="0.01"/>"#);
     format!(
-        r#"  <collision><origin xyz="{xyz}" rpy="{rpy}"/><geometry><cylinder radius="{radius}" length="0.01"/></geometry></collision>"#
+        r#"  <collision><origin xyz="{xyz}" rpy="{rpy}"/><geometry>{shape}</geometry></collision>"#
     )
 }
 
@@ -384,7 +385,8 @@ fn pin_radius(text: &str) -> (f64, ValueSource) {
 
 #[test]
 fn pin_radius_from_a_coaxial_cylinder_of_the_child() {
-    // The cylinder's z is turned onto y (roll of -pi/2); a box and an off-axis cylinder are ignored.
+    // The cylinder's z is turned onto y (roll of -pi/2); a box and an off-axis cylinder are
+    // ignored.
     let boxed = r#"  <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>"#;
     let off = cylinder("0.05 0 0", "-1.5707963267948966 0 0", 0.5);
     let good = cylinder("0 0.02 0", "-1.5707963267948966 0 0", 0.004);
@@ -510,7 +512,7 @@ fn reaction_arm_from_geometry_or_none() {
             .reaction_arm
     };
     let boxed = r#"  <collision><geometry><box size="0.1 0.3 0.1"/></geometry></collision>"#;
-    let mesh = r#"  <collision><geometry><mesh filename="package://x/slider.stl"/></geometry></collision>"#;
+    let mesh = r#"  <collision><geometry><mesh filename="x.stl"/></geometry></collision>"#;
     let arm = slide(&[mesh, boxed]).unwrap();
     assert_relative_eq!(arm.value, 0.3);
     assert_eq!(
@@ -585,9 +587,8 @@ fn a_link_with_two_parents() {
 #[test]
 fn a_cycle_of_tree_joints() {
     let joint = |name: &str, parent: &str, child: &str| {
-        format!(
-            "<joint name=\"{name}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{child}\"/></joint>"
-        )
+        let ends = format!(r#"<parent link="{parent}"/><child link="{child}"/>"#);
+        format!(r#"<joint name="{name}" type="revolute">{ends}</joint>"#)
     };
     let (j1, j2, j3) = (
         joint("j1", "a", "b"),

@@ -42,6 +42,12 @@ pub fn run(a: &AnalyseArgs) -> Result<()> {
         link_states: a.link_states,
     };
     let report = Analysis::new(&scene).run(&opts)?;
+    let kinds: Vec<(String, bool)> = scene
+        .mechanism
+        .joints
+        .iter()
+        .map(|j| (j.name.clone(), j.kind == JointKind::Prismatic))
+        .collect();
     let mut buf: Vec<u8> = Vec::new();
     match format {
         Format::Json => {
@@ -58,7 +64,9 @@ pub fn run(a: &AnalyseArgs) -> Result<()> {
                 .collect();
             write_csv(&report, &kinds, &mut buf).map_err(|e| Error::Io(e.to_string()))?;
         }
-        Format::Table => write_table(&report, &mut buf).map_err(|e| Error::Io(e.to_string()))?,
+        Format::Table => {
+            write_table(&report, &kinds, &mut buf).map_err(|e| Error::Io(e.to_string()))?
+        }
     }
     match &a.output {
         Some(path) => std::fs::write(path, &buf)

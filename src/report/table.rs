@@ -4,25 +4,44 @@
 use super::Report;
 use std::io::Write;
 
-pub fn write_table(report: &Report, out: &mut dyn Write) -> std::io::Result<()> {
+/// `kinds` says which joints are prismatic (positions in m, efforts in N) rather than rotational
+/// (positions in degrees, efforts in N·m).
+pub fn write_table(
+    report: &Report,
+    kinds: &[(String, bool)],
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let prismatic = |name: &str| kinds.iter().any(|(n, p)| n == name && *p);
     let Some(first) = report.steps.first() else {
         return writeln!(out, "no samples");
     };
     let mut head = vec!["#".to_string(), "t [s]".to_string()];
     for (name, _) in &first.drive_positions.0 {
-        head.push(format!("{name} [deg|m]"));
-        head.push(format!("effort {name}"));
+        let (pos, eff) = if prismatic(name) {
+            ("m", "N")
+        } else {
+            ("deg", "N·m")
+        };
+        head.push(format!("{name} [{pos}]"));
+        head.push(format!("effort {name} [{eff}]"));
     }
     for (name, _) in &first.joints.0 {
         head.push(format!("|F| {name} [N]"));
-        head.push(format!("friction {name}"));
+        head.push(format!(
+            "friction [{}]",
+            if prismatic(name) { "N" } else { "N·m" }
+        ));
     }
     head.push("iter".into());
     let mut rows = vec![head];
     for s in &report.steps {
         let mut r = vec![s.index.to_string(), format!("{:.5}", s.time)];
-        for ((_, p), (_, e)) in s.drive_positions.0.iter().zip(&s.drive_efforts.0) {
-            r.push(format!("{:.2}", p.to_degrees()));
+        for ((name, p), (_, e)) in s.drive_positions.0.iter().zip(&s.drive_efforts.0) {
+            r.push(if prismatic(name) {
+                format!("{p:.5}")
+            } else {
+                format!("{:.2}", p.to_degrees())
+            });
             r.push(format!("{e:.3}"));
         }
         for (_, j) in &s.joints.0 {

@@ -31,19 +31,11 @@ pub fn augmented(
         if h > 0.0 {
             t.law.gradient(&ws_y[..dim], ws_g);
             let scale = if secant { (h + t.constant) / h } else { 1.0 };
-            for r in 0..dim {
-                let row = t.load.row(r);
-                let coef = scale * ws_g[r];
+            for (r, g) in ws_g.iter().enumerate().take(dim) {
+                let coef = scale * g;
                 if coef != 0.0 {
-                    // m −= dₖ (coef · Lₖ[r, :])
-                    for i in 0..m.nrows() {
-                        let d = t.dir[i];
-                        if d != 0.0 {
-                            for j in 0..m.ncols() {
-                                m[(i, j)] -= d * coef * row[j];
-                            }
-                        }
-                    }
+                    // m −= coef · dₖ Lₖ[r, :]
+                    m.ger(-coef, &t.dir, &t.load.row(r).transpose(), 1.0);
                 }
             }
         } else if secant {

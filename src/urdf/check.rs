@@ -2,7 +2,7 @@
 //! mistake is reported at its `file:line:col` rather than as a bare deserializer message (or, for
 //! a number urdf-rs would silently drop, not at all).
 
-use super::source::{parse_numbers, Src};
+use super::source::{parse_list, Src};
 use crate::error::Result;
 use crate::model::JointKind;
 use roxmltree::Node;
@@ -109,7 +109,6 @@ const MAX_DEPTH: usize = 200;
 /// Checks every `<link>`, `<joint>`, `<material>` and `<tribo:loop_joint>` under `<robot>`
 /// (other elements, such as `<transmission>` or `<gazebo>`, are not ours to judge).
 pub(super) fn standard(src: &Src, robot: Node) -> Result<()> {
-    check_depth(src, robot)?;
     for child in robot.children().filter(Node::is_element) {
         let name = child.tag_name().name();
         let ours = if src.is_std(child) {
@@ -119,6 +118,37 @@ pub(super) fn standard(src: &Src, robot: Node) -> Result<()> {
         };
         if ours {
             subtree(src, child)?;
+        }
+    }
+    Ok(())
+}
+
+/// What roxmltree accepts but urdf-rs's XML readers would refuse without a position, or could
+/// not survive: nesting deeper than [`MAX_DEPTH`] (they recurse), names such as `<:axis>`, and a
+/// closing tag that differs from its start tag only in such a prefix.
+pub(super) fn xml_guards(src: &Src, robot: Node) -> Result<()> {
+    check_depth(src, robot)?;
+    for node in robot.descendants().filter(Node::is_element) {
+        let qname = src.qname(node);
+        if qname.starts_with(':') {
+            return Err(src.err(node, format!("malformed element name '{qname}'")));
+        }
+        let whole = &src.text[node.range()];
+        if !whole.ends_with("/>") {
+            let closing = whole
+                .rfind("</")
+                .map_or(qname, |at| whole[at + 2..].trim_end_matches('>').trim_end());
+            if closing != qname {
+                let msg = format!("<{qname}> is closed by a malformed tag '</{closing}>'");
+                return Err(src.err(node, msg));
+            }
+        }
+        for attr in node.attributes() {
+            let attr_qname = &src.text[attr.range_qname()];
+            if attr_qname.starts_with(':') {
+                let msg = format!("malformed attribute name '{attr_qname}'");
+                return Err(src.err_attr_node(attr, msg));
+            }
         }
     }
     Ok(())
@@ -176,12 +206,7 @@ fn element(src: &Src, node: Node) -> Result<()> {
     }
     for &(_, attr, n) in NUMERIC.iter().filter(|(e, _, _)| *e == name) {
         if let Some(value) = node.attribute(attr) {
-            let parsed = match n {
-                1 => parse_numbers::<1>(value).map(|v| v.to_vec()),
-                3 => parse_numbers::<3>(value).map(|v| v.to_vec()),
-                _ => parse_numbers::<4>(value).map(|v| v.to_vec()),
-            };
-            let values = parsed
+            let values = parse_list(value, n)
                 .map_err(|why| src.err_attr(node, attr, format!("{attr}=\"{value}\": {why}")))?;
             if is_size(name, attr) && values.iter().any(|&x| x < 0.0) {
                 return Err(src.err_attr(
@@ -193,13 +218,7 @@ fn element(src: &Src, node: Node) -> Result<()> {
         }
     }
     for &(_, child, min, max) in CHILDREN.iter().filter(|(p, ..)| *p == name) {
-        let found: Vec<Node> = src.std_children(node, child).collect();
-        if found.len() > max {
-            return Err(src.err(found[max], format!("<{name}> may hold only one <{child}>")));
-        }
-        if found.len() < min {
-            return Err(src.err(node, format!("<{name}> needs a <{child}> element")));
-        }
+        child_count(src, node, child, min, max)?;
     }
     if matches!(name, "link" | "joint")
         && node.attribute("name").is_some_and(|n| n.trim().is_empty())
@@ -216,6 +235,25 @@ fn element(src: &Src, node: Node) -> Result<()> {
         )),
         _ => Ok(()),
     }
+}
+
+/// `node` holds from `min` to `max` (0 or 1) standard `<child>` elements.
+pub(super) fn child_count(
+    src: &Src,
+    node: Node,
+    child: &str,
+    min: usize,
+    max: usize,
+) -> Result<()> {
+    let found: Vec<Node> = src.std_children(node, child).collect();
+    let name = src.qname(node);
+    if found.len() > max {
+        return Err(src.err(found[max], format!("<{name}> may hold only one <{child}>")));
+    }
+    if found.len() < min {
+        return Err(src.err(node, format!("<{name}> needs a <{child}> element")));
+    }
+    Ok(())
 }
 
 /// Shape dimensions, which cannot be negative.
@@ -281,10 +319,12 @@ pub(super) fn joint_kind(src: &Src, node: Node) -> Result<JointKind> {
         "spherical" => Ok(JointKind::Spherical),
         "floating" | "planar" => fail(format!(
             "joint type '{ty}' is not supported: the root link is fixed to the world and tribo \
-             analyses constrained mechanisms (use revolute, continuous, prismatic, fixed or spherical joints)"
+             analyses constrained mechanisms (use revolute, continuous, prismatic, fixed or \
+             spherical joints)"
         )),
         _ => fail(format!(
-            "unknown joint type '{ty}': expected revolute, continuous, prismatic, fixed or spherical"
+            "unknown joint type '{ty}': expected revolute, continuous, prismatic, fixed or \
+             spherical"
         )),
     }
 }

@@ -157,9 +157,9 @@ fn pin_radius(links: &[Link], joints: &[Joint], j: usize) -> Result<Sourced<f64>
                 .find(|f| (f.radius - first.radius).abs() > RADIUS_AGREE * first.radius)
             {
                 return Err(format!(
-                    "joint '{}': {} (radius {}) and {} (radius {}) are both coaxial with the joint \
-                     but disagree on the pin radius; add pin_radius=\"...\" to <tribo:friction>, or \
-                     keep one coaxial collision cylinder",
+                    "joint '{}': {} (radius {}) and {} (radius {}) are both coaxial with the \
+                     joint but disagree on the pin radius; add pin_radius=\"...\" to \
+                     <tribo:friction>, or keep one coaxial collision cylinder",
                     joint.name,
                     first.describe(links),
                     first.radius,
@@ -179,7 +179,8 @@ fn pin_radius(links: &[Link], joints: &[Joint], j: usize) -> Result<Sourced<f64>
         .min_by(|a, b| (a.tilt + a.offset).total_cmp(&(b.tilt + b.offset)))
         .map(|f| {
             format!(
-                " (the nearest, {}, is {:.3e} m from the joint origin and tilted {:.3e} rad from the axis)",
+                " (the nearest, {}, is {:.3e} m from the joint origin and tilted {:.3e} rad \
+                 from the axis)",
                 f.describe(links),
                 f.offset,
                 f.tilt.asin()

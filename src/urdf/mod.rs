@@ -17,7 +17,7 @@ mod topology;
 use crate::error::{Error, Result, SourcePos};
 use crate::model::Mechanism;
 use roxmltree::Node;
-use source::{urdf_version, Src, TRIBO_NS};
+use source::{Src, TRIBO_NS};
 use std::path::Path;
 
 /// Reads and validates the URDF file at `path`. Every failure is an [`Error::Input`] (exit code 2)
@@ -60,12 +60,7 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<Mechanism> {
     let doc =
         roxmltree::Document::parse_with_options(text, options).map_err(|e| xml_error(path, &e))?;
     let robot = doc.root_element();
-    let src = Src {
-        path,
-        text,
-        urdf_ns: robot.tag_name().namespace().map(str::to_string),
-        version: urdf_version(robot),
-    };
+    let src = Src::new(path, text, robot);
     if robot.tag_name().name() != "robot" {
         return Err(src.err(
             robot,
@@ -75,6 +70,7 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<Mechanism> {
             ),
         ));
     }
+    check::xml_guards(&src, robot)?;
     check::standard(&src, robot)?;
     tags::check_placement(&src, robot)?;
     let urdf = urdf_rs::read_from_string(text)
@@ -86,7 +82,8 @@ pub fn parse_urdf(text: &str, path: &Path) -> Result<Mechanism> {
         return Err(src.err(
             robot,
             format!(
-                "urdf-rs read {} links and {} joints where the file has {} <link> and {} <joint> elements",
+                "urdf-rs read {} links and {} joints where the file has {} <link> and {} \
+                 <joint> elements",
                 urdf.links.len(),
                 urdf.joints.len(),
                 link_nodes.len(),

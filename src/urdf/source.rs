@@ -18,11 +18,32 @@ pub(crate) struct Src<'t> {
     pub urdf_ns: Option<String>,
     /// `<robot version>` as (major, minor); 1.0 when absent or malformed, as urdf-rs does.
     pub version: (u32, u32),
+    /// Byte offset of the start of every line, so that a position costs a binary search.
+    line_starts: Vec<usize>,
 }
 
 impl<'t> Src<'t> {
+    pub fn new(path: &'t Path, text: &'t str, robot: Node) -> Self {
+        let breaks = text.match_indices('\n').map(|(i, _)| i + 1);
+        Src {
+            path,
+            text,
+            urdf_ns: robot.tag_name().namespace().map(str::to_string),
+            version: urdf_version(robot),
+            line_starts: std::iter::once(0).chain(breaks).collect(),
+        }
+    }
+
+    /// The position of a byte offset, as [`SourcePos::from_offset`] counts it.
     pub fn pos(&self, offset: usize) -> SourcePos {
-        SourcePos::from_offset(self.path, self.text, offset)
+        let offset = offset.min(self.text.len());
+        let line = self.line_starts.partition_point(|&start| start <= offset);
+        let start = self.line_starts[line - 1];
+        let col = self
+            .text
+            .get(start..offset)
+            .map_or(0, |s| s.chars().count());
+        SourcePos::new(self.path, line as u32, col as u32 + 1)
     }
 
     /// Error at the start tag of `node`.
@@ -32,10 +53,10 @@ impl<'t> Src<'t> {
 
     /// Error at attribute `attr` of `node` (at the node when the attribute is absent).
     pub fn err_attr(&self, node: Node, attr: &str, message: impl Into<String>) -> Error {
-        let offset = node
-            .attribute_node(attr)
-            .map_or(node.range().start, |a| a.range().start);
-        Error::input_at(self.pos(offset), message)
+        match node.attribute_node(attr) {
+            Some(a) => self.err_attr_node(a, message),
+            None => self.err(node, message),
+        }
     }
 
     /// Error at an attribute.
@@ -105,6 +126,20 @@ impl<'t> Src<'t> {
         Ok(self.numbers::<1>(node, attr)?.map(|[x]| x))
     }
 
+    /// `N` numbers in attribute `attr` of the first standard child `child` of `node`, or `None`
+    /// when either is absent.
+    pub fn child_numbers<const N: usize>(
+        &self,
+        node: Node,
+        child: &str,
+        attr: &str,
+    ) -> Result<Option<[f64; N]>> {
+        match self.std_child(node, child) {
+            Some(c) => self.numbers::<N>(c, attr),
+            None => Ok(None),
+        }
+    }
+
     /// The pose an `<origin>`-like element gives (`xyz`, and `rpy` or, from URDF 1.1, `quat_xyzw`);
     /// identity when the element is absent. The attributes were validated by the standard check.
     pub fn pose(&self, node: Option<Node>) -> Result<Isometry3<f64>> {
@@ -124,24 +159,29 @@ impl<'t> Src<'t> {
 
 /// Parses exactly `N` whitespace-separated finite numbers; the error says what is wrong.
 pub(crate) fn parse_numbers<const N: usize>(value: &str) -> Result<[f64; N], String> {
+    let list = parse_list(value, N)?;
+    Ok(<[f64; N]>::try_from(list).expect("parse_list gives exactly N numbers"))
+}
+
+/// Parses exactly `n` whitespace-separated finite numbers.
+pub(crate) fn parse_list(value: &str, n: usize) -> Result<Vec<f64>, String> {
     let tokens: Vec<&str> = value.split_whitespace().collect();
-    if tokens.len() != N {
-        let what = if N == 1 {
+    if tokens.len() != n {
+        let what = if n == 1 {
             "one number".to_string()
         } else {
-            format!("{N} numbers")
+            format!("{n} numbers")
         };
         return Err(format!("expected {what}, found {} value(s)", tokens.len()));
     }
-    let mut out = [0.0; N];
-    for (slot, token) in out.iter_mut().zip(&tokens) {
-        match token.parse::<f64>() {
-            Ok(x) if x.is_finite() => *slot = x,
-            Ok(_) => return Err(format!("'{token}' is not a finite number")),
-            Err(_) => return Err(format!("'{token}' is not a number")),
-        }
-    }
-    Ok(out)
+    tokens
+        .iter()
+        .map(|token| match token.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(format!("'{token}' is not a finite number")),
+            Err(_) => Err(format!("'{token}' is not a number")),
+        })
+        .collect()
 }
 
 /// URDF's roll-pitch-yaw: R = Rz(yaw)·Ry(pitch)·Rx(roll), which is nalgebra's
@@ -155,7 +195,7 @@ pub(crate) fn isometry(xyz: [f64; 3], rotation: UnitQuaternion<f64>) -> Isometry
 }
 
 /// `<robot version="M.m">`, read as urdf-rs reads it (absent or malformed: 1.0).
-pub(crate) fn urdf_version(robot: Node) -> (u32, u32) {
+fn urdf_version(robot: Node) -> (u32, u32) {
     robot
         .attribute("version")
         .and_then(|v| {
@@ -169,6 +209,22 @@ pub(crate) fn urdf_version(robot: Node) -> (u32, u32) {
 mod tests {
     use super::*;
     use nalgebra::{Matrix3, Rotation3};
+
+    #[test]
+    fn positions_match_source_pos() {
+        let text = "<robot>\n  <link name='ä'/>\r\n\n <x/></robot>";
+        let doc = roxmltree::Document::parse(text).unwrap();
+        let src = Src::new(Path::new("f"), text, doc.root_element());
+        for offset in 0..=text.len() + 3 {
+            if text.is_char_boundary(offset.min(text.len())) {
+                assert_eq!(
+                    src.pos(offset),
+                    SourcePos::from_offset("f", text, offset),
+                    "{offset}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn numbers_are_checked() {

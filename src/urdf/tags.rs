@@ -2,7 +2,7 @@
 //! raw parts of a `<tribo:loop_joint>`.
 
 use super::build::JointParts;
-use super::check::joint_kind;
+use super::check::{child_count, joint_kind};
 use super::source::{Src, TRIBO_NS};
 use crate::error::Result;
 use crate::model::{FrictionLaw, FrictionSpec, JointKind, Sourced, ValueSource};
@@ -13,28 +13,7 @@ use roxmltree::Node;
 /// silently ignored).
 pub(super) fn check_placement(src: &Src, robot: Node) -> Result<()> {
     for node in robot.descendants().filter(Node::is_element) {
-        // roxmltree takes `<:axis>` for `<axis>`; urdf-rs's reader refuses it with no position.
-        let qname = src.qname(node);
-        let whole = &src.text[node.range()];
-        let closing = whole
-            .rfind("</")
-            .map_or(qname, |at| whole[at + 2..].trim_end_matches('>').trim_end());
-        if qname.starts_with(':') {
-            return Err(src.err(node, format!("malformed element name '{qname}'")));
-        }
-        if !whole.ends_with("/>") && closing != qname {
-            return Err(src.err(
-                node,
-                format!("<{qname}> is closed by a malformed tag '</{closing}>'"),
-            ));
-        }
         for attr in node.attributes() {
-            let attr_qname = &src.text[attr.range_qname()];
-            if attr_qname.starts_with(':') {
-                return Err(
-                    src.err_attr_node(attr, format!("malformed attribute name '{attr_qname}'"))
-                );
-            }
             if attr.namespace() == Some(TRIBO_NS) {
                 let msg = format!(
                     "unknown attribute '{}': tribo defines no attributes on other elements",
@@ -43,14 +22,16 @@ pub(super) fn check_placement(src: &Src, robot: Node) -> Result<()> {
                 return Err(src.err_attr_node(attr, msg));
             }
         }
+        let qname = src.qname(node);
         let ns = node.tag_name().namespace();
         if ns != Some(TRIBO_NS) {
             let prefixed = qname.starts_with("tribo:");
             if let Some(ns) = ns.filter(|ns| prefixed || ns.starts_with("urn:tribo:")) {
-                return Err(src.err(
-                    node,
-                    format!("<{qname}> is in namespace '{ns}'; tribo tags need xmlns:tribo=\"{TRIBO_NS}\""),
-                ));
+                let msg = format!(
+                    "<{qname}> is in namespace '{ns}'; tribo tags need \
+                     xmlns:tribo=\"{TRIBO_NS}\""
+                );
+                return Err(src.err(node, msg));
             }
             continue;
         }
@@ -64,7 +45,10 @@ pub(super) fn check_placement(src: &Src, robot: Node) -> Result<()> {
             ),
             "child_origin" => (in_loop, "belongs inside a <tribo:loop_joint>"),
             other => {
-                let msg = format!("unknown tribo element '{other}': expected friction, loop_joint or child_origin");
+                let msg = format!(
+                    "unknown tribo element '{other}': expected friction, loop_joint or \
+                     child_origin"
+                );
                 return Err(src.err(node, msg));
             }
         };
@@ -170,7 +154,8 @@ pub(super) fn friction(
     };
     let qname = src.qname(node);
     if kind == JointKind::Fixed {
-        return Err(src.err(node, format!("<{qname}> on fixed joint '{name}': a fixed joint does not move, so it has no friction")));
+        let msg = format!("<{qname}> on fixed joint '{name}': a fixed joint does not move");
+        return Err(src.err(node, msg));
     }
     for attr in node.attributes() {
         let known = FRICTION_ATTRS
@@ -245,9 +230,16 @@ pub(super) fn friction(
     }))
 }
 
-/// Standard children a loop joint may hold; `<mimic>` is refused (a loop joint has no
-/// coordinate of its own to constrain).
-const LOOP_CHILDREN: &[&str] = &["parent", "child", "origin", "axis", "dynamics", "limit"];
+/// Standard children a loop joint may hold, at most once, with how many it needs; `<mimic>` is
+/// refused (a loop joint has no coordinate of its own to constrain).
+const LOOP_CHILDREN: &[(&str, usize)] = &[
+    ("parent", 1),
+    ("child", 1),
+    ("origin", 0),
+    ("axis", 0),
+    ("dynamics", 0),
+    ("limit", 0),
+];
 
 /// The `<tribo:loop_joint>` elements of `<robot>`, in file order, with their parts.
 pub(super) fn loop_joints<'a, 'i>(
@@ -279,29 +271,21 @@ pub(super) fn loop_joints<'a, 'i>(
                     "<mimic> is not supported in a loop joint: put it on a tree joint",
                 ));
             }
-            if !LOOP_CHILDREN.contains(&child_name) {
+            if !LOOP_CHILDREN.iter().any(|(c, _)| *c == child_name) {
                 return Err(src.err(child, format!("unexpected <{child_name}> in <{qname}>")));
             }
-            if src.std_children(node, child_name).nth(1) == Some(child) {
-                return Err(src.err(child, format!("<{qname}> may hold only one <{child_name}>")));
-            }
+        }
+        for &(child, min) in LOOP_CHILDREN {
+            child_count(src, node, child, min, 1)?;
         }
         let link_of = |which: &str| -> Result<String> {
-            match src.std_child(node, which) {
-                Some(c) => Ok(src.required(c, "link")?.to_string()),
-                None => Err(src.err(
-                    node,
-                    format!("<{qname}> '{name}' needs a <{which} link=\"...\"/>"),
-                )),
-            }
+            let end = src.std_child(node, which).unwrap_or(node);
+            Ok(src.required(end, "link")?.to_string())
         };
-        let dynamics = src.std_child(node, "dynamics");
-        let dyn_value = |attr| -> Result<f64> {
-            Ok(dynamics
-                .map(|d| src.number(d, attr))
-                .transpose()?
-                .flatten()
-                .unwrap_or(0.0))
+        let dynamics = |attr| -> Result<f64> {
+            Ok(src
+                .child_numbers(node, "dynamics", attr)?
+                .map_or(0.0, |[x]| x))
         };
         let parts = JointParts {
             name: name.to_string(),
@@ -310,12 +294,11 @@ pub(super) fn loop_joints<'a, 'i>(
             child: link_of("child")?,
             origin: src.pose(src.std_child(node, "origin"))?,
             child_origin: src.pose(single_tribo_child(src, node, "child_origin")?)?,
-            axis: match src.std_child(node, "axis") {
-                Some(axis) => src.numbers::<3>(axis, "xyz")?.unwrap_or([1.0, 0.0, 0.0]),
-                None => [1.0, 0.0, 0.0],
-            },
-            coulomb: dyn_value("friction")?,
-            damping: dyn_value("damping")?,
+            axis: src
+                .child_numbers(node, "axis", "xyz")?
+                .unwrap_or([1.0, 0.0, 0.0]),
+            coulomb: dynamics("friction")?,
+            damping: dynamics("damping")?,
             mimic: None,
         };
         out.push((node, parts));

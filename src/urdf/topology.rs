@@ -52,8 +52,9 @@ pub(super) fn root(
             return Err(src.err(
                 at,
                 format!(
-                    "link '{}' has two parents: joint '{}' here and joint '{}' (line {line}); a link \
-                     is the child of one tree joint only: close the loop with a <tribo:loop_joint>",
+                    "link '{}' has two parents: joint '{}' here and joint '{}' (line {line}); a \
+                     link is the child of one tree joint only: close the loop with a \
+                     <tribo:loop_joint>",
                     links[joint.child].name, joint.name, joints[first].name
                 ),
             ));

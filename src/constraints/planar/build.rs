@@ -136,7 +136,13 @@ fn plane_frame(n: Vector3<f64>) -> PlaneFrame {
     let e1 = candidates
         .iter()
         .map(|c| c - n * n.dot(c))
-        .fold(Vector3::zeros(), |best: Vector3<f64>, v| if v.norm() > best.norm() + 1e-12 { v } else { best })
+        .fold(Vector3::zeros(), |best: Vector3<f64>, v| {
+            if v.norm() > best.norm() + 1e-12 {
+                v
+            } else {
+                best
+            }
+        })
         .normalize();
     let e2 = n.cross(&e1);
     PlaneFrame { e1, e2, n }
