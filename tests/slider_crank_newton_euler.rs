@@ -325,7 +325,6 @@ fn check_against_reference(sc: &SliderCrank, loads: &[PointLoad], extra: &[&str]
             other => ck.fail(format!("step {k}: residual {other:?} with --tol 1e-12")),
         }
     }
-    eprintln!("{label}: {} sample comparisons", ck.checked);
     ck.finish(label);
 }
 

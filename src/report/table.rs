@@ -28,7 +28,7 @@ pub fn write_table(
     for (name, _) in &first.joints.0 {
         head.push(format!("|F| {name} [N]"));
         head.push(format!(
-            "friction [{}]",
+            "friction {name} [{}]",
             if prismatic(name) { "N" } else { "N·m" }
         ));
     }

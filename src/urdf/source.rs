@@ -3,6 +3,7 @@
 //! checked here first, where its position is known).
 
 use crate::error::{Error, Result, SourcePos};
+use crate::model::Pos;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use roxmltree::{Attribute, Node};
 use std::path::Path;
@@ -154,6 +155,14 @@ impl<'t> Src<'t> {
             _ => rpy_rotation(self.numbers::<3>(node, "rpy")?.unwrap_or_default()),
         };
         Ok(isometry(xyz, rotation))
+    }
+}
+
+/// An input error at a position recorded in the model (a link's, a joint's, a friction tag's).
+pub(crate) fn error_at(pos: &Pos, message: impl Into<String>) -> Error {
+    Error::Input {
+        pos: pos.clone(),
+        message: message.into(),
     }
 }
 

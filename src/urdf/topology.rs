@@ -1,7 +1,7 @@
 //! Names and the shape of the joint graph: unique names, a tree of tree joints rooted at one
 //! link (fixed to the world) that reaches every link, and mimic leaders that exist.
 
-use super::source::Src;
+use super::source::{error_at, Src};
 use crate::error::Result;
 use crate::model::{Joint, Link, LinkId};
 use roxmltree::Node;
@@ -73,7 +73,7 @@ pub(super) fn root(
                 break t;
             }
             if on_chain[at] {
-                return Err(cycle(src, links, joints, nodes, &parent_joint, at));
+                return Err(cycle(links, joints, &parent_joint, at));
             }
             on_chain[at] = true;
             chain.push(at);
@@ -102,9 +102,8 @@ pub(super) fn root(
             0 => String::new(),
             n => format!(" (nor are the {n} link(s) hanging from it)"),
         };
-        let at = src.std_children(robot, "link").nth(stray).unwrap_or(robot);
-        return Err(src.err(
-            at,
+        return Err(error_at(
+            &links[stray].pos,
             format!(
                 "link '{}' is not connected to the root link '{}'{with}: it is no tree joint's \
                  child, so it would be a second root; connect it with a <joint>, or remove it",
@@ -118,10 +117,8 @@ pub(super) fn root(
 /// The error for a cycle of tree joints through link `start`, at the cycle's last joint in file
 /// order (the one that closes it).
 fn cycle(
-    src: &Src,
     links: &[Link],
     joints: &[Joint],
-    nodes: &[Node],
     parent_joint: &[Option<usize>],
     start: LinkId,
 ) -> crate::Error {
@@ -157,8 +154,8 @@ fn cycle(
         .map(|&l| links[l].name.as_str())
         .collect();
     let last = *cycle_joints.iter().max().expect("a cycle has joints");
-    src.err(
-        nodes[last],
+    error_at(
+        &joints[last].pos,
         format!(
             "tree joints form a cycle {} (joint '{}' closes it); URDF joints must form a tree: \
              make the closing joint a <tribo:loop_joint>",

@@ -127,6 +127,8 @@ pub fn vec3(v: &Value, path: &[&str]) -> [f64; 3] {
 pub struct Checker {
     failures: Vec<String>,
     pub checked: usize,
+    /// The largest error relative to its quantity's scale seen so far, and where.
+    worst: Option<(f64, String)>,
 }
 
 impl Checker {
@@ -144,6 +146,10 @@ impl Checker {
         let mut bad = 0;
         for (k, (w, g)) in want.iter().zip(got).enumerate() {
             let err = (g - w).abs();
+            let rel = if scale > 0.0 { err / scale } else { err };
+            if self.worst.as_ref().is_none_or(|(r, _)| rel > *r || rel.is_nan()) {
+                self.worst = Some((rel, format!("{name} at step {k}")));
+            }
             if !(err <= rtol * scale) {
                 bad += 1;
                 if worst.is_none_or(|(_, e)| err > e || err.is_nan()) {
@@ -193,6 +199,12 @@ impl Checker {
 
     /// Panic with every recorded failure.
     pub fn finish(self, label: &str) {
+        if let Some((rel, at)) = &self.worst {
+            eprintln!(
+                "{label}: {} comparisons, largest relative error {rel:.3e} ({at})",
+                self.checked
+            );
+        }
         assert!(
             self.failures.is_empty(),
             "{label}: {} quantities disagree:\n  {}",
