@@ -4,16 +4,16 @@
 //! the kinematic state, the factorisations and the multiplier history used for warm starts, so
 //! that a sample reuses what the previous one computed.
 
-use crate::constraints::planar::{perp, Coordinate, PlanarJoint};
+use crate::constraints::{FrictionGeometry, Model};
 use crate::error::{Error, Result};
 use crate::friction;
 use crate::kinematics::{AssemblyFailure, DriveTargets, Kinematics};
-use crate::model::{JointKind, Mechanism};
+use crate::model::JointKind;
 use crate::report::{JointResult, LinkState, Report, Step, Summary};
 use crate::scenario::TableAxis;
 use crate::scene::{AppliedLoad, ForceKind, Scene};
 use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem};
-use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use nalgebra::DVector;
 use std::time::Instant;
 
 /// How to analyse.
@@ -41,6 +41,8 @@ const HISTORY: usize = 3;
 const ZERO_SPEED: f64 = 1e-10;
 /// Largest change of a driven angle (rad) taken in one assembly step; longer moves are split.
 const MAX_ANGLE_STEP: f64 = 0.2;
+/// Pivot ratio of φ_q below which a sample is flagged as near a singular position.
+const NEAR_SINGULAR: f64 = 1e-8;
 
 /// What one sample computed, before it becomes a report row.
 #[derive(Debug, Clone)]
@@ -59,23 +61,29 @@ pub struct Analysis<'s> {
     scene: &'s Scene,
     pub kin: Kinematics,
     solver: solve::Workspace,
+    /// (time, friction part of λ) of the last samples.
     history: Vec<(f64, DVector<f64>)>,
     targets: DriveTargets,
-    length: f64,
+    moment_rows: Vec<bool>,
 }
 
 impl<'s> Analysis<'s> {
     pub fn new(scene: &'s Scene) -> Self {
-        let kin = Kinematics::new(&scene.model);
-        let length = kin.length_scale;
+        let model = scene.model.as_ref();
         Self {
             scene,
-            kin,
-            solver: solve::Workspace::new(scene.model.n()),
+            kin: Kinematics::new(model),
+            solver: solve::Workspace::new(model.nv()),
             history: Vec::new(),
             targets: DriveTargets::default(),
-            length,
+            moment_rows: (0..model.nv())
+                .map(|i| model.velocity_is_angular(i))
+                .collect(),
         }
+    }
+
+    fn model(&self) -> &'s dyn Model {
+        self.scene.model.as_ref()
     }
 
     fn describe(&self, k: usize) -> String {
@@ -111,15 +119,20 @@ impl<'s> Analysis<'s> {
     /// Moves the configuration to sample `k`: assembly from the URDF configuration for the first
     /// sample, a Taylor prediction from the previous one after that; long moves in small steps.
     fn position(&mut self, k: usize) -> Result<()> {
-        let model = &self.scene.model;
+        let model = self.model();
         let from: Vec<f64> = if k == 0 {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
             let q0 = model.q0();
-            let zero = vec![0.0; q0.len()];
+            let zero = vec![0.0; model.nv()];
             let here: Vec<f64> = model
-                .drivers
+                .drivers()
                 .iter()
-                .map(|d| coordinate(&model.joints[d.joint]).value(&q0, &zero).0)
+                .map(|d| {
+                    model
+                        .joint_coordinate(d.joint, &q0, &zero)
+                        .expect("driven joints have a coordinate")
+                        .0
+                })
                 .collect();
             let reference = DriveTargets {
                 position: here.clone(),
@@ -132,12 +145,12 @@ impl<'s> Analysis<'s> {
             here
         } else {
             let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[k - 1].time;
-            let (qd, qdd) = (self.kin.qd.clone(), self.kin.qdd.clone());
-            self.kin.q += qd * dt + qdd * (0.5 * dt * dt);
+            self.kin.predict(model, dt);
             self.scene.schedule.samples[k - 1].position.clone()
         };
         self.set_targets(k);
         let to = self.targets.position.clone();
+        let length = model.length_scale();
         let span = self
             .scene
             .schedule
@@ -146,7 +159,7 @@ impl<'s> Analysis<'s> {
             .zip(from.iter().zip(&to))
             .fold(0.0f64, |m, (&j, (a, b))| {
                 let unit = if self.scene.mechanism.joints[j].kind == JointKind::Prismatic {
-                    0.25 * self.length
+                    0.25 * length
                 } else {
                     MAX_ANGLE_STEP
                 };
@@ -176,8 +189,12 @@ impl<'s> Analysis<'s> {
 
     fn no_assembly(&self, k: usize, f: AssemblyFailure, reference: bool) -> Error {
         let why = match f {
-            AssemblyFailure::Singular { pivot_ratio } => format!("the constraint Jacobian is singular there (relative pivot {pivot_ratio:.1e}): a singular position, or a loop that cannot close"),
-            AssemblyFailure::NoConvergence { residual } => format!("the loops do not close (remaining constraint error {residual:.3e} relative): the drive position is out of reach of the mechanism, or a loop cannot close"),
+            AssemblyFailure::Singular { pivot_ratio } => format!(
+                "the constraint Jacobian is singular there (relative pivot {pivot_ratio:.1e}): a singular position, or a loop that cannot close"
+            ),
+            AssemblyFailure::NoConvergence { residual } => format!(
+                "the loops do not close (remaining constraint error {residual:.3e} relative): the drive position is out of reach of the mechanism, or a loop cannot close"
+            ),
         };
         let what = if reference {
             "cannot assemble the mechanism from its URDF configuration"
@@ -192,17 +209,24 @@ impl<'s> Analysis<'s> {
 
     /// Solves sample `k`.
     pub fn sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
+        let model = self.model();
         self.position(k)?;
-        self.kin.solve_rates(&self.scene.model, &self.targets);
+        self.kin.solve_rates(model, &self.targets);
         let time = self.scene.schedule.samples[k].time;
         let mut flags = Vec::new();
-        let (problem, relative_velocity, signs) = self.problem(k, &mut flags);
+        let (b, terms, relative_velocity, signs) = self.equations(k, &mut flags);
+        let problem = Problem {
+            jac: &self.kin.eval.jac,
+            b,
+            terms,
+            moment_rows: &self.moment_rows,
+        };
         // Warm start: this sample's frictionless multipliers (one solve with the LU of φ_q that the
         // kinematics left) plus the friction part extrapolated from the previous samples.
         let mut frictionless = problem.b.clone();
         self.kin.lu.solve_transpose(&mut frictionless);
         let mut lambda = frictionless.clone();
-        if let Some(delta) = self.extrapolate(time) {
+        if let Some(delta) = extrapolate(&self.history, time) {
             lambda += delta;
         }
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
@@ -211,11 +235,12 @@ impl<'s> Analysis<'s> {
             opts.method,
             opts.criterion,
             warm,
+            &mut self.kin.lu,
             &mut self.solver,
             &mut lambda,
-        )
-        .map_err(|f| self.no_solution(k, f))?;
-        if self.kin.lu.pivot_ratio < 1e-8 {
+        );
+        let solution = solution.map_err(|f| self.no_solution(k, f))?;
+        if self.kin.lu.pivot_ratio < NEAR_SINGULAR {
             flags.push("near_singular_position".to_string());
         }
         if !lambda.iter().all(|v| v.is_finite()) {
@@ -227,11 +252,9 @@ impl<'s> Analysis<'s> {
         // Friction per joint, from the converged multipliers.
         let mut friction = vec![0.0; self.scene.mechanism.joints.len()];
         for (j, f) in self.scene.friction.iter().enumerate() {
-            let v = relative_velocity[j];
-            let mut value = signs[j] * f.constant - f.damping * v;
+            let mut value = signs[j] * f.constant - f.damping * relative_velocity[j];
             if let Some(term) = problem.terms.iter().find(|t| t.joint == j) {
-                let y = &term.load * &lambda;
-                value += signs[j] * term.law.value(y.as_slice());
+                value += signs[j] * (term.magnitude(lambda.as_slice()) - term.constant);
             }
             friction[j] = value;
         }
@@ -257,13 +280,19 @@ impl<'s> Analysis<'s> {
                 .join(", ")
         };
         let why = match f {
-            Failure::SingularPosition { pivot_ratio } => format!("singular position: the constraint Jacobian has lost rank (relative pivot {pivot_ratio:.1e}), the reactions are not determined"),
+            Failure::SingularPosition { pivot_ratio } => format!(
+                "singular position: the constraint Jacobian has lost rank (relative pivot {pivot_ratio:.1e}), the reactions are not determined"
+            ),
             Failure::SelfLocking { joints, pivot_ratio } => format!(
                 "self-locking: with the friction of joint {} the friction-augmented matrix is singular (relative pivot {pivot_ratio:.1e}); the mechanism cannot move this way against its friction",
                 names(&joints)
             ),
-            Failure::NoConvergence { iterations, residual } => format!("the friction iteration did not converge in {iterations} iterations (relative residual {residual:.2e}); try --method newton, or the friction is near self-locking"),
-            Failure::Diverged { iterations } => format!("the friction iteration diverged after {iterations} iterations (friction too strong for the conventional method); use --method newton or paper"),
+            Failure::NoConvergence { iterations, residual } => format!(
+                "the friction iteration did not converge in {iterations} iterations (relative residual {residual:.2e}); try --method newton, or the friction is near self-locking"
+            ),
+            Failure::Diverged { iterations } => format!(
+                "the friction iteration diverged after {iterations} iterations (friction too strong for the conventional method); use --method newton or paper"
+            ),
         };
         Error::NoSolution {
             sample: k,
@@ -271,62 +300,39 @@ impl<'s> Analysis<'s> {
         }
     }
 
-    /// Polynomial extrapolation of the last samples' friction part of λ to `time`.
-    fn extrapolate(&self, time: f64) -> Option<DVector<f64>> {
-        let h = &self.history;
-        if h.is_empty() {
-            return None;
-        }
-        let mut out = DVector::zeros(h[0].1.len());
-        for (i, (ti, li)) in h.iter().enumerate() {
-            let mut w = 1.0;
-            for (j, (tj, _)) in h.iter().enumerate() {
-                if i != j {
-                    let d = ti - tj;
-                    if d == 0.0 {
-                        return Some(h[h.len() - 1].1.clone());
-                    }
-                    w *= (time - tj) / d;
-                }
-            }
-            out.axpy(w, li, 1.0);
-        }
-        Some(out)
-    }
-
-    /// The equations of the current sample: b, φ_qᵀ, one term per joint with load-dependent
-    /// friction. Also returns every joint's relative velocity and friction sign.
-    fn problem(&self, k: usize, flags: &mut Vec<String>) -> (Problem, Vec<f64>, Vec<f64>) {
+    /// The equations of the current sample: b, and one term per joint with load-dependent
+    /// friction. Also every joint's relative velocity and friction sign.
+    #[allow(clippy::type_complexity)]
+    fn equations(
+        &self,
+        k: usize,
+        flags: &mut Vec<String>,
+    ) -> (DVector<f64>, Vec<FrictionTerm>, Vec<f64>, Vec<f64>) {
         let scene = self.scene;
-        let model = &scene.model;
-        let (q, qd, qdd) = (
+        let model = self.model();
+        let (q, v, vdot) = (
             self.kin.q.as_slice(),
-            self.kin.qd.as_slice(),
-            self.kin.qdd.as_slice(),
+            self.kin.v.as_slice(),
+            self.kin.vdot.as_slice(),
         );
-        let n = model.n();
-        let mut b = DVector::zeros(n);
-        // Qᵉ − M q̈: gravity and inertia.
-        for (i, body) in model.bodies.iter().enumerate() {
-            b[3 * i] = body.mass * (scene.gravity.x - qdd[3 * i]);
-            b[3 * i + 1] = body.mass * (scene.gravity.y - qdd[3 * i + 1]);
-            b[3 * i + 2] = -body.inertia * qdd[3 * i + 2];
-        }
+        let nv = model.nv();
+        let mut b = DVector::zeros(nv);
+        model.inertia_and_gravity(q, v, vdot, &scene.gravity, b.as_mut_slice());
         let sample = &scene.schedule.samples[k];
         for load in &scene.loads {
             match load {
-                AppliedLoad::Force { body, s, kind } => {
+                AppliedLoad::Force { at, kind } => {
                     let f = match kind {
                         ForceKind::Constant(f) => *f,
-                        ForceKind::Table { table, direction } => {
+                        ForceKind::Table(table) => {
                             let x = match table.axis {
                                 TableAxis::DriveAngle => sample.position[0],
                                 TableAxis::Time => sample.time,
                             };
-                            direction * table.eval(x)
+                            table.direction.into_inner() * table.eval(x)
                         }
                     };
-                    model.add_point_force(*body, *s, f, q, &mut b);
+                    model.add_point_force(at.link, &at.point, &f, q, b.as_mut_slice());
                 }
                 AppliedLoad::Spring {
                     a,
@@ -335,42 +341,50 @@ impl<'s> Analysis<'s> {
                     rest_length,
                     damping,
                 } => {
-                    let (pa, va) = point_state(model, a.0, a.1, q, qd);
-                    let (pbp, vb) = point_state(model, pb.0, pb.1, q, qd);
+                    let (pa, va) = model.point_motion(a.link, &a.point, q, v);
+                    let (pbp, vb) = model.point_motion(pb.link, &pb.point, q, v);
                     let d = pbp - pa;
                     let l = d.norm();
                     if l > 0.0 {
                         let e = d / l;
                         let tension = stiffness * (l - rest_length) + damping * e.dot(&(vb - va));
-                        model.add_point_force(a.0, a.1, e * tension, q, &mut b);
-                        model.add_point_force(pb.0, pb.1, -e * tension, q, &mut b);
+                        model.add_point_force(
+                            a.link,
+                            &a.point,
+                            &(e * tension),
+                            q,
+                            b.as_mut_slice(),
+                        );
+                        model.add_point_force(
+                            pb.link,
+                            &pb.point,
+                            &(-e * tension),
+                            q,
+                            b.as_mut_slice(),
+                        );
                     }
                 }
             }
         }
-        // Velocity scales for a scale-free "at rest".
-        let omega_scale = (0..model.bodies.len()).fold(0.0f64, |m, i| m.max(qd[3 * i + 2].abs()));
-        let v_scale = (0..model.bodies.len())
-            .fold(0.0f64, |m, i| m.max(qd[3 * i].hypot(qd[3 * i + 1])))
-            + omega_scale * self.length;
-        let jac = &self.kin.eval.jac;
+        let (omega_scale, v_scale) = velocity_scales(model, q, v);
         let mut terms = Vec::new();
         let nj = scene.mechanism.joints.len();
         let (mut rel, mut signs) = (vec![0.0; nj], vec![0.0; nj]);
+        let mut unit = FrictionGeometry::default();
         for (j, f) in scene.friction.iter().enumerate() {
-            let pj = &model.joints[j];
-            let Some(coord) = pj.coordinate else { continue };
-            let v = coord.value(q, qd).1;
-            rel[j] = v;
+            let Some((_, rate)) = model.joint_coordinate(j, q, v) else {
+                continue;
+            };
+            rel[j] = rate;
             if !f.is_active() {
                 continue;
             }
-            let scale = if pj.kind == JointKind::Prismatic {
-                v_scale
-            } else {
-                omega_scale
-            };
-            let (s, at_rest) = friction::direction(v, f.stiction_velocity, ZERO_SPEED * scale);
+            let prismatic = scene.mechanism.joints[j].kind == JointKind::Prismatic;
+            let (s, at_rest) = friction::direction(
+                rate,
+                f.stiction_velocity,
+                ZERO_SPEED * if prismatic { v_scale } else { omega_scale },
+            );
             signs[j] = s;
             if at_rest && (f.law.is_some() || f.constant > 0.0) {
                 flags.push(format!(
@@ -378,35 +392,28 @@ impl<'s> Analysis<'s> {
                     scene.mechanism.joints[j].name
                 ));
             }
-            let dir = friction_direction(model, pj, q, n);
-            b.axpy(
-                -f.damping * v + s * if f.law.is_some() { 0.0 } else { f.constant },
-                &dir,
-                1.0,
-            );
+            let law = f.law.unwrap_or(friction::LoadLaw::Journal { arm: 0.0 });
+            model.friction_geometry(j, &law, q, &self.kin.eval, &mut unit);
+            // Load-independent parts go to the right-hand side: damping, and the constant friction of
+            // joints without a load-dependent law.
+            let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };
+            for &(i, d) in &unit.dir {
+                b[i] += constant * d;
+            }
             if let (Some(law), true) = (f.law, s != 0.0) {
+                let mut geometry = unit.clone();
+                for e in &mut geometry.dir {
+                    e.1 *= s;
+                }
                 terms.push(FrictionTerm {
                     joint: j,
-                    dir: dir * s,
-                    load: load_map(model, pj, q, jac),
+                    geometry,
                     law,
                     constant: f.constant,
                 });
-            } else if f.law.is_some() {
-                // At rest with sign(0) = 0: no friction, and no constant part either.
             }
         }
-        let moment_rows = (0..n).map(|i| i % 3 == 2).collect();
-        (
-            Problem {
-                jt: jac.transpose(),
-                b,
-                terms,
-                moment_rows,
-            },
-            rel,
-            signs,
-        )
+        (b, terms, rel, signs)
     }
 
     /// Analyses every sample into a report.
@@ -421,7 +428,7 @@ impl<'s> Analysis<'s> {
         }
         let solve_seconds = started.elapsed().as_secs_f64();
         Ok(Report {
-            model: "planar".into(),
+            model: self.model().name().into(),
             method: opts.method.name().into(),
             steps,
             summary: Summary {
@@ -436,11 +443,10 @@ impl<'s> Analysis<'s> {
     /// The report row of sample `k`.
     pub fn step(&self, k: usize, r: &SampleResult, opts: &Options) -> Step {
         let scene = self.scene;
-        let model = &scene.model;
-        let mech: &Mechanism = &scene.mechanism;
+        let model = self.model();
+        let mech = &scene.mechanism;
         let q = self.kin.q.as_slice();
         let sample = &scene.schedule.samples[k];
-        let frame = model.frame;
         let drive_positions = scene
             .schedule
             .joints
@@ -449,48 +455,37 @@ impl<'s> Analysis<'s> {
             .map(|(&j, &p)| (mech.joints[j].name.clone(), p))
             .collect();
         let drive_efforts = model
-            .drivers
+            .drivers()
             .iter()
             .map(|d| (mech.joints[d.joint].name.clone(), -r.lambda[d.row]))
             .collect();
-        let joints = model
-            .joints
-            .iter()
-            .map(|pj| {
-                let w = model.reaction_map(pj, q, &self.kin.eval.jac);
-                let lam = r.lambda.rows(pj.rows.start, pj.rows.len);
-                let y = w * lam;
-                let force = frame.to_world(&Vector2::new(y[0], y[1]));
-                let moment = frame.n * y[2];
+        let joints = (0..mech.joints.len())
+            .map(|j| {
+                let (force, moment) = model.reaction(j, q, &self.kin.eval, r.lambda.as_slice());
                 (
-                    mech.joints[pj.joint].name.clone(),
+                    mech.joints[j].name.clone(),
                     JointResult {
                         force: force.into(),
                         moment: moment.into(),
-                        friction: r.friction[pj.joint],
-                        relative_velocity: r.relative_velocity[pj.joint],
+                        friction: r.friction[j],
+                        relative_velocity: r.relative_velocity[j],
                     },
                 )
             })
             .collect();
         let links = opts.link_states.then(|| {
-            let (qd, qdd) = (self.kin.qd.as_slice(), self.kin.qdd.as_slice());
             model
-                .bodies
-                .iter()
-                .enumerate()
-                .map(|(i, b)| {
-                    let w3 = |v: Vector2<f64>| -> [f64; 3] { frame.to_world(&v).into() };
-                    let com: Vector3<f64> =
-                        frame.to_world(&Vector2::new(q[3 * i], q[3 * i + 1])) + frame.n * b.z;
+                .link_motions(q, self.kin.v.as_slice(), self.kin.vdot.as_slice())
+                .into_iter()
+                .map(|(l, m)| {
                     (
-                        mech.links[b.link].name.clone(),
+                        mech.links[l].name.clone(),
                         LinkState {
-                            com: com.into(),
-                            velocity: w3(Vector2::new(qd[3 * i], qd[3 * i + 1])),
-                            acceleration: w3(Vector2::new(qdd[3 * i], qdd[3 * i + 1])),
-                            angular_velocity: (frame.n * qd[3 * i + 2]).into(),
-                            angular_acceleration: (frame.n * qdd[3 * i + 2]).into(),
+                            com: m.com.into(),
+                            velocity: m.velocity.into(),
+                            acceleration: m.acceleration.into(),
+                            angular_velocity: m.angular_velocity.into(),
+                            angular_acceleration: m.angular_acceleration.into(),
                         },
                     )
                 })
@@ -510,101 +505,36 @@ impl<'s> Analysis<'s> {
     }
 }
 
-fn coordinate(j: &PlanarJoint) -> Coordinate {
-    j.coordinate.expect("driven joints have a coordinate")
+/// Largest link angular speed, and largest point speed (centre of mass speed plus angular speed
+/// times the length scale): the scales against which a relative velocity counts as zero.
+fn velocity_scales(model: &dyn Model, q: &[f64], v: &[f64]) -> (f64, f64) {
+    let zero = vec![0.0; v.len()];
+    let motions = model.link_motions(q, v, &zero);
+    let omega = motions
+        .iter()
+        .fold(0.0f64, |m, (_, s)| m.max(s.angular_velocity.norm()));
+    let speed = motions
+        .iter()
+        .fold(0.0f64, |m, (_, s)| m.max(s.velocity.norm()));
+    (omega, speed + omega * model.length_scale())
 }
 
-fn point_state(
-    model: &crate::constraints::planar::PlanarModel,
-    body: Option<usize>,
-    s: Vector2<f64>,
-    q: &[f64],
-    qd: &[f64],
-) -> (Vector2<f64>, Vector2<f64>) {
-    let st = crate::constraints::planar::BodyState::of(body, q, qd);
-    let _ = model;
-    (st.point(s), st.point_velocity(s))
-}
-
-/// Generalized force of a unit friction on the child along/about the axis, and its reaction on the
-/// parent (for a slider: applied at the child's joint point).
-fn friction_direction(
-    model: &crate::constraints::planar::PlanarModel,
-    pj: &PlanarJoint,
-    q: &[f64],
-    n: usize,
-) -> DVector<f64> {
-    let mut d = DVector::zeros(n);
-    match pj.kind {
-        JointKind::Prismatic => {
-            let parent = crate::constraints::planar::BodyState::of(pj.parent, q, &vec![0.0; n]);
-            let u = parent.a * pj.u;
-            let p = model.point(pj.child, pj.sc, q);
-            let child_s = match pj.child {
-                Some(c) => p - Vector2::new(q[3 * c], q[3 * c + 1]),
-                None => p,
-            };
-            add_force_at(pj.child, child_s, u, q, &mut d);
-            let parent_s = match pj.parent {
-                Some(c) => p - Vector2::new(q[3 * c], q[3 * c + 1]),
-                None => p,
-            };
-            add_force_at(pj.parent, parent_s, -u, q, &mut d);
-        }
-        _ => {
-            if let Some(c) = pj.child {
-                d[3 * c + 2] += pj.sigma;
-            }
-            if let Some(p) = pj.parent {
-                d[3 * p + 2] -= pj.sigma;
+/// Polynomial extrapolation of the last samples' friction part of λ to `time`.
+fn extrapolate(h: &[(f64, DVector<f64>)], time: f64) -> Option<DVector<f64>> {
+    let last = h.last()?;
+    let mut out = DVector::zeros(last.1.len());
+    for (i, (ti, li)) in h.iter().enumerate() {
+        let mut w = 1.0;
+        for (j, (tj, _)) in h.iter().enumerate() {
+            if i != j {
+                let d = ti - tj;
+                if d == 0.0 {
+                    return Some(last.1.clone());
+                }
+                w *= (time - tj) / d;
             }
         }
+        out.axpy(w, li, 1.0);
     }
-    d
-}
-
-/// A plane force at world arm `arm` from the body's centre of mass.
-fn add_force_at(
-    body: Option<usize>,
-    arm: Vector2<f64>,
-    f: Vector2<f64>,
-    _q: &[f64],
-    out: &mut DVector<f64>,
-) {
-    if let Some(b) = body {
-        out[3 * b] += f.x;
-        out[3 * b + 1] += f.y;
-        out[3 * b + 2] += arm.x * f.y - arm.y * f.x;
-    }
-}
-
-/// The joint's friction load vector y = L λ: (Fx, Fy) for a journal, (N, M) for a slider.
-fn load_map(
-    model: &crate::constraints::planar::PlanarModel,
-    pj: &PlanarJoint,
-    q: &[f64],
-    jac: &DMatrix<f64>,
-) -> DMatrix<f64> {
-    let w = model.reaction_map(pj, q, jac);
-    let m = jac.nrows();
-    let mut l = DMatrix::zeros(2, m);
-    let cols = pj.rows.range();
-    match pj.kind {
-        JointKind::Prismatic => {
-            let parent =
-                crate::constraints::planar::BodyState::of(pj.parent, q, &vec![0.0; q.len()]);
-            let normal = perp(parent.a * pj.u);
-            for (k, c) in cols.enumerate() {
-                l[(0, c)] = normal.x * w[(0, k)] + normal.y * w[(1, k)];
-                l[(1, c)] = w[(2, k)];
-            }
-        }
-        _ => {
-            for (k, c) in cols.enumerate() {
-                l[(0, c)] = w[(0, k)];
-                l[(1, c)] = w[(1, k)];
-            }
-        }
-    }
-    l
+    Some(out)
 }

@@ -34,13 +34,22 @@ impl Lu {
         self.perm.len()
     }
 
-    /// Factorises `a` (square). Rows and columns are first scaled to unit max-norm so that the
-    /// pivot ratio is independent of units; returns false for an exactly singular matrix.
+    /// Factorises `a` (square); see [`Self::factor_in_place`].
     pub fn factor(&mut self, a: &DMatrix<f64>) -> bool {
-        let n = self.dim();
-        debug_assert_eq!(a.nrows(), n);
-        debug_assert_eq!(a.ncols(), n);
         self.lu.copy_from(a);
+        self.factor_in_place()
+    }
+
+    /// The matrix to fill before [`Self::factor_in_place`] (avoids a copy).
+    pub fn matrix_mut(&mut self) -> &mut DMatrix<f64> {
+        &mut self.lu
+    }
+
+    /// Factorises the matrix written through [`Self::matrix_mut`]. Rows and columns are first
+    /// scaled to unit max-norm so that the pivot ratio does not depend on units; returns false for
+    /// an exactly singular matrix.
+    pub fn factor_in_place(&mut self) -> bool {
+        let n = self.dim();
         for i in 0..n {
             let m = (0..n).fold(0.0f64, |m, j| m.max(self.lu[(i, j)].abs()));
             self.row_scale[i] = if m > 0.0 { 1.0 / m } else { 1.0 };

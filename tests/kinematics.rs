@@ -3,6 +3,7 @@
 //! The position solve is Newton on φ = 0 and shares no code path with γ.
 
 use tribo::analysis::{Analysis, Options};
+use tribo::constraints::Model;
 use tribo::scenario::{Drive, Named, Scenario};
 use tribo::scene::{ModelChoice, Scene};
 use tribo::units::Quantity;
@@ -36,8 +37,8 @@ fn three_states(s: &Scene) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
             a.sample(k, &Options::default()).expect("sample solves");
             (
                 a.kin.q.as_slice().to_vec(),
-                a.kin.qd.as_slice().to_vec(),
-                a.kin.qdd.as_slice().to_vec(),
+                a.kin.v.as_slice().to_vec(),
+                a.kin.vdot.as_slice().to_vec(),
             )
         })
         .collect()
@@ -95,18 +96,21 @@ fn slider_crank_closes_its_loop_at_every_sample() {
     let mut a = Analysis::new(&s);
     for k in 0..63 {
         a.sample(k, &Options::default()).unwrap();
-        let q = a.kin.q.as_slice();
         let theta = 0.1 * k as f64;
         // Closed form: piston x = r cos θ + sqrt(l² − r² sin² θ).
         let (r, l) = (0.0762, 0.286);
         let x = r * theta.cos() + (l * l - (r * theta.sin()).powi(2)).sqrt();
         let link = s.mechanism.link_id("piston").unwrap();
-        let piston = 3 * s.model.body_of_link[link].unwrap();
+        let nv = s.model.nv();
+        let motions = s
+            .model
+            .link_motions(a.kin.q.as_slice(), &vec![0.0; nv], &vec![0.0; nv]);
+        let piston = motions.iter().find(|(l, _)| *l == link).unwrap().1.com;
         assert!(
-            (q[piston] - x).abs() < 1e-12,
+            (piston.x - x).abs() < 1e-12,
             "sample {k}: {} vs {x}",
-            q[piston]
+            piston.x
         );
-        assert!(q[piston + 1].abs() < 1e-12);
+        assert!(piston.y.abs() < 1e-12);
     }
 }

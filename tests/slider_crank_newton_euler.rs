@@ -177,7 +177,6 @@ fn reference_satisfies_the_energy_balance() {
 
 /// Run the analyser on `sc` with `loads` and compare every reported quantity with the reference.
 fn check_against_reference(sc: &SliderCrank, loads: &[PointLoad], extra: &[&str], label: &str) {
-    let omega = rpm(2000.0);
     let scenario = constant_speed_scenario(
         "crank_joint",
         "2000rpm",
@@ -191,12 +190,28 @@ fn check_against_reference(sc: &SliderCrank, loads: &[PointLoad], extra: &[&str]
     let mut args = vec!["--tol", "1e-12"];
     args.extend_from_slice(extra);
     let report = analyse(&files.urdf, &files.scenario, &args);
-    let steps = steps(&report);
+    compare_with_reference(sc, &report, &|_| loads.to_vec(), label);
+}
+
+/// Compare a report of the slider-crank `sc` at 2000 rpm, 72 samples of 5° from 0°, gravity −y,
+/// with the reference; `loads_at(k)` are the loads at sample k.
+fn compare_with_reference(
+    sc: &SliderCrank,
+    report: &serde_json::Value,
+    loads_at: &dyn Fn(usize) -> Vec<PointLoad>,
+    label: &str,
+) {
+    let omega = rpm(2000.0);
+    let steps = steps(report);
     assert_eq!(steps.len(), STEPS, "{label}: number of steps");
 
     let g = [gravity()[0], gravity()[1]];
     let kins: Vec<ScKin> = (0..STEPS).map(|k| sc.kinematics(theta(k), omega)).collect();
-    let sols: Vec<ScSolution> = kins.iter().map(|kin| sc.solve(kin, g, loads)).collect();
+    let sols: Vec<ScSolution> = kins
+        .iter()
+        .enumerate()
+        .map(|(k, kin)| sc.solve(kin, g, &loads_at(k)))
+        .collect();
 
     let mut ck = Checker::new();
     let col = |f: &dyn Fn(&serde_json::Value) -> f64| -> Vec<f64> { steps.iter().map(f).collect() };
@@ -511,4 +526,99 @@ fn link_states_match_closed_form_kinematics() {
         );
     }
     ck.finish("link states, e = 0.02");
+}
+
+/// robots/slider_crank.urdf with robots/slider_crank.json (the paper's slider-crank, μ = 0.3
+/// everywhere, under the gas pressure) against the reference. The model's parameters are read
+/// from the shipped URDF and must be the paper's; the pressure is read here from
+/// robots/slider_crank_pressure.csv and interpolated linearly in the crank angle: 0.003·p along
+/// −x at the piston frame origin.
+#[test]
+fn shipped_slider_crank_with_pressure_matches_reference() {
+    if !shipped(&[
+        "slider_crank.urdf",
+        "slider_crank.json",
+        "slider_crank_pressure.csv",
+    ]) {
+        return;
+    }
+    let urdf_path = robots().join("slider_crank.urdf");
+    let scen_path = robots().join("slider_crank.json");
+    let urdf = std::fs::read_to_string(&urdf_path).unwrap();
+    let scen: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&scen_path).unwrap()).unwrap();
+    let sc = with_mu([0.3; 4]);
+
+    // The shipped model is the one the reference describes.
+    let model = PlanarModel::new(&urdf);
+    let com_x = [sc.r / 2.0, sc.l / 2.0, 0.0];
+    for (i, link) in SC_LINKS.iter().enumerate() {
+        let mp = model.props(link);
+        assert_eq!(mp.mass, sc.m[i], "{link} mass");
+        assert_eq!(mp.inertia[2][2], sc.izz[i], "{link} izz");
+        assert_eq!(mp.com, [com_x[i], 0.0, 0.0], "{link} centre of mass");
+    }
+    let origin = |child: &str| {
+        model
+            .joints
+            .iter()
+            .find(|j| j.child == child)
+            .map(|j| (j.xyz, j.rpy))
+            .unwrap()
+    };
+    assert_eq!(origin("crank"), ([0.0; 3], [0.0; 3]));
+    assert_eq!(origin("rod"), ([sc.r, 0.0, 0.0], [0.0; 3]));
+    let (xyz, rpy) = origin("piston");
+    assert!((xyz[0] - (sc.r + sc.l)).abs() < 1e-12 && xyz[1] == 0.0 && rpy == [0.0; 3]);
+    let doc = roxmltree::Document::parse(&urdf).unwrap();
+    for name in SC_JOINTS {
+        let j = doc
+            .descendants()
+            .find(|n| n.attribute("name") == Some(name) && n.tag_name().name().ends_with("joint"))
+            .unwrap_or_else(|| panic!("no joint {name}"));
+        let f = j
+            .children()
+            .find(|c| c.tag_name().name() == "friction")
+            .unwrap_or_else(|| panic!("{name} has no friction tag"));
+        assert_eq!(f.attribute("mu"), Some("0.3"), "{name} mu");
+        if name != "slider" {
+            assert_eq!(
+                f.attribute("pin_radius").map(|r| r.parse::<f64>().unwrap()),
+                Some(0.025)
+            );
+            assert!(matches!(
+                f.attribute("model"),
+                None | Some("friction_circle")
+            ));
+        }
+    }
+    if let Some(l) = doc
+        .descendants()
+        .find(|n| n.attribute("name") == Some("piston_pin"))
+    {
+        let o = l.children().find(|c| c.has_tag_name("origin")).unwrap();
+        assert_eq!(o.attribute("xyz").map(str::trim), Some("0.286 0 0"));
+    }
+    assert_eq!(
+        scen["drive"],
+        serde_json::json!({"joint": "crank_joint", "speed": "2000rpm", "start": "0deg",
+                           "step": "5deg", "steps": 72})
+    );
+    assert_eq!(vec3(&scen, &["gravity"]), gravity());
+    assert_eq!(scen["loads"].as_array().map(Vec::len), Some(1));
+
+    let table = read_angle_table(&robots().join("slider_crank_pressure.csv"));
+    let report = analyse(&urdf_path, &scen_path, &["--tol", "1e-12"]);
+    compare_with_reference(
+        &sc,
+        &report,
+        &|k| {
+            vec![PointLoad {
+                link: "piston",
+                point: [0.0; 3],
+                force: [-0.003 * table.eval(theta(k)), 0.0, 0.0],
+            }]
+        },
+        "shipped slider-crank with the pressure load",
+    );
 }

@@ -1106,6 +1106,48 @@ fn tribo_namespace_mistakes() {
     fails_at(&text, "3:2", &["not well-formed XML", "xmlns:tribo"]);
 }
 
+#[test]
+fn loop_joint_structure_mistakes() {
+    let looped = |lines: &[&str]| {
+        let mut all = vec![A, B, r#"<tribo:loop_joint name="l" type="revolute">"#];
+        all.extend_from_slice(lines);
+        all.push(END_LOOP);
+        robot(&all)
+    };
+    fails_at(
+        &looped(&[PARENT_A]),
+        "4:1",
+        &["<tribo:loop_joint> needs a <child> element"],
+    );
+    let text = looped(&[PARENT_A, CHILD_B, r#"  <mimic joint="j"/>"#]);
+    fails_at(&text, "7:3", &["<mimic> is not supported in a loop joint"]);
+    let text = looped(&[PARENT_A, CHILD_B, r#"  <calibration rising="0"/>"#]);
+    fails_at(&text, "7:3", &["unexpected <calibration>"]);
+    let text = looped(&[PARENT_A, CHILD_B, AXIS_Z, AXIS_Z]);
+    fails_at(&text, "8:3", &["may hold only one <axis>"]);
+    let two = r#"  <tribo:child_origin xyz="0 0 0"/><tribo:child_origin xyz="0 0 0"/>"#;
+    fails_at(
+        &looped(&[PARENT_A, CHILD_B, two]),
+        "7:36",
+        &["appears twice"],
+    );
+    let text = robot(&[
+        A,
+        B,
+        r#"<tribo:loop_joint name="l" type="revolute" axis="z">"#,
+        END_LOOP,
+    ]);
+    fails_at(&text, "4:44", &["unknown attribute 'axis'"]);
+    let text = looped(&[
+        PARENT_A,
+        CHILD_B,
+        r#"  <tribo:friction mu="0.1" pin_radius="1">"#,
+        "  </tribo:friction>",
+        "  <axis xyz=\"0 0 1\"/> stray",
+    ]);
+    fails_at(&text, "9:23", &["unexpected text 'stray'"]);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Standard URDF structure and bad input
 
@@ -1160,6 +1202,21 @@ fn standard_structure_mistakes() {
         END,
     ]);
     fails_at(&text, "7:11", &["quat_xyzw needs <robot version=\"1.1\">"]);
+    let text = robot(&[
+        A,
+        B,
+        r#"<joint name="j" type="revolute">"#,
+        PARENT_A,
+        CHILD_B,
+        "</:joint>",
+    ]);
+    fails_at(&text, "4:1", &["malformed tag '</:joint>'"]);
+    let text = robot(&[
+        r#"<link name="a">"#,
+        r#"  <collision :name="c"/>"#,
+        "</link>",
+    ]);
+    fails_at(&text, "3:14", &["malformed attribute name ':name'"]);
 }
 
 #[test]
@@ -1204,6 +1261,14 @@ fn garbage_never_panics() {
             "</link>".repeat(1000)
         ),
         "\u{feff}<robot name='x'><link name='a'/></robot>".to_string(),
+        format!(
+            "<robot name='x'><link name='a' {}='1'/></robot>",
+            "ä".repeat(40_000)
+        ),
+        format!(
+            "<robot name='x'><link name='a'><{} x:y='1'/></link></robot>",
+            "ä".repeat(40_000)
+        ),
         "<!DOCTYPE robot [<!ENTITY e 'a'>]><robot name='x'><link name='&e;'/></robot>".to_string(),
     ];
     for text in &mangled {
@@ -1212,6 +1277,7 @@ fn garbage_never_panics() {
         }
     }
     assert_eq!(parse(&mangled[8]).unwrap().links[0].name, "a");
+    assert!(parse(&mangled[9]).is_ok());
 }
 
 #[test]

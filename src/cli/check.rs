@@ -48,7 +48,7 @@ pub fn summary(mech: &Mechanism) -> Result<String> {
     let _ = writeln!(o, "robot `{}` ({})", mech.name, mech.source.display());
     let (model, dof) = match detect_plane(mech) {
         Ok(frame) => {
-            let d = count_dof(mech, frame)?;
+            let d = count_dof(&crate::constraints::planar::build(mech, frame, &[]));
             (
                 format!(
                     "planar, normal [{:.3}, {:.3}, {:.3}]",

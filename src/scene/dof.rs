@@ -1,9 +1,10 @@
 //! Degrees of freedom from the rank of the constraint Jacobian, checked against the drives.
 
-use crate::constraints::planar::{self, ConstraintEval, PlaneFrame};
+use crate::constraints::{ConstraintEval, Model};
 use crate::error::{Error, Result};
 use crate::model::{JointId, Mechanism};
 use crate::scenario::{Drive, Scenario};
+use nalgebra::DMatrix;
 
 /// The counts `tribo check` prints and the drive check uses.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -23,59 +24,43 @@ pub struct DofCount {
 /// Singular values below this fraction of the largest count as zero (on the dimensionless Jacobian).
 const RANK_TOL: f64 = 1e-9;
 
-/// Rank of a Jacobian with its angle columns and angle rows made dimensionless by `length`.
-pub fn scaled_rank(jac: &nalgebra::DMatrix<f64>, angle_rows: &[bool], length: f64) -> usize {
-    let mut a = jac.clone();
-    for c in 0..a.ncols() {
-        if c % 3 == 2 {
-            a.column_mut(c).scale_mut(1.0 / length);
-        }
-    }
-    for (r, &is_angle) in angle_rows.iter().enumerate() {
-        if is_angle {
-            a.row_mut(r).scale_mut(length);
-        }
-    }
-    if a.nrows() == 0 || a.ncols() == 0 {
-        return 0;
-    }
-    let sv = a.singular_values();
-    let max = sv.max();
-    sv.iter().filter(|&&s| s > RANK_TOL * max).count()
-}
-
-/// Counts the freedoms of the mechanism at its URDF configuration.
-pub fn count_dof(mech: &Mechanism, frame: PlaneFrame) -> Result<DofCount> {
-    let model = planar::build(mech, frame, &[]);
-    let (m, n) = (model.m(), model.n());
+/// Counts the freedoms of a model (built without drivers) at its URDF configuration.
+pub fn count_dof(model: &dyn Model) -> DofCount {
+    let (m, n) = (model.m(), model.nv());
     let mut eval = ConstraintEval::new(m, n);
-    let q0 = model.q0();
-    model.eval(&q0, &vec![0.0; n], &mut eval);
-    let angle_rows: Vec<bool> = model.rows.iter().map(|r| r.is_angle()).collect();
-    let length = length_scale(&model);
-    let rank = scaled_rank(&eval.jac, &angle_rows, length);
-    Ok(DofCount {
+    model.eval(&model.q0(), &vec![0.0; n], &mut eval);
+    let mut jac = DMatrix::zeros(m, n);
+    eval.jac.to_dense(&mut jac);
+    // Dimensionless: angle columns and angle rows scaled by the length scale.
+    let l = model.length_scale();
+    for c in 0..n {
+        if model.velocity_is_angular(c) {
+            jac.column_mut(c).scale_mut(1.0 / l);
+        }
+    }
+    for r in 0..m {
+        if model.row_is_angle(r) {
+            jac.row_mut(r).scale_mut(l);
+        }
+    }
+    let rank = rank(&jac);
+    DofCount {
         coordinates: n,
         equations: m,
         rank,
         dof: n - rank,
         redundant: m - rank,
-    })
+    }
 }
 
-pub(crate) fn length_scale(model: &planar::PlanarModel) -> f64 {
-    let mut l: f64 = 0.0;
-    for b in &model.bodies {
-        l = l.max(b.q0[0].hypot(b.q0[1]));
+/// Numerical rank by singular values.
+fn rank(a: &DMatrix<f64>) -> usize {
+    if a.nrows() == 0 || a.ncols() == 0 {
+        return 0;
     }
-    for j in &model.joints {
-        l = l.max(j.sp.norm()).max(j.sc.norm());
-    }
-    if l > 0.0 {
-        l
-    } else {
-        1.0
-    }
+    let sv = a.clone().singular_values();
+    let max = sv.max();
+    sv.iter().filter(|&&s| s > RANK_TOL * max).count()
 }
 
 impl DofCount {

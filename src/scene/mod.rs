@@ -11,14 +11,13 @@ mod loads;
 
 pub use dof::{count_dof, DofCount};
 pub use drive::{DriveSample, Schedule};
-pub use loads::{AppliedLoad, ForceKind};
+pub use loads::{AppliedLoad, ForceKind, LinkPoint};
 
-use crate::constraints::planar::{self, PlanarModel};
+use crate::constraints::{planar, Model};
 use crate::error::{Error, Result};
 use crate::friction::LoadLaw;
 use crate::model::{JointId, JointKind, Mechanism};
 use crate::scenario::Scenario;
-use nalgebra::Vector2;
 
 /// Which constraint model to use (`--model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,14 +55,15 @@ impl JointFriction {
 }
 
 /// Everything the samples share.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Scene {
     pub mechanism: Mechanism,
-    pub model: PlanarModel,
+    /// The constraint model with the drivers.
+    pub model: Box<dyn Model>,
     pub schedule: Schedule,
     pub loads: Vec<AppliedLoad>,
-    /// Gravity in plane coordinates.
-    pub gravity: Vector2<f64>,
+    /// World gravity, m/s².
+    pub gravity: nalgebra::Vector3<f64>,
     /// One per mechanism joint, same index.
     pub friction: Vec<JointFriction>,
     pub warnings: Vec<Warning>,
@@ -93,16 +93,15 @@ impl Scene {
             }
         };
         let schedule = Schedule::new(&mechanism, scenario)?;
-        let driven: Vec<JointId> = schedule.joints.clone();
-        let model = planar::build(&mechanism, frame, &driven);
-        let dof = count_dof(&mechanism, frame)?;
-        dof.check_drives(&mechanism, &driven, scenario)?;
+        let dof = count_dof(&planar::build(&mechanism, frame, &[]));
+        dof.check_drives(&mechanism, &schedule.joints, scenario)?;
+        let model: Box<dyn Model> = Box::new(planar::build(&mechanism, frame, &schedule.joints));
         let mut warnings = Vec::new();
-        let loads = loads::resolve(&mechanism, &model, scenario, &mut warnings)?;
-        let g3 = scenario.gravity;
-        let gravity = frame.to_plane(&g3);
-        let out = frame.n.dot(&g3);
-        if out.abs() > 1e-12 * g3.norm().max(1e-300) && mechanism.links.iter().any(|l| l.mass > 0.0)
+        let loads = loads::resolve(&mechanism, model.as_ref(), scenario, &mut warnings)?;
+        let gravity = scenario.gravity;
+        let out = model.out_of_model(&gravity);
+        if out.abs() > 1e-12 * gravity.norm().max(1e-300)
+            && mechanism.links.iter().any(|l| l.mass > 0.0)
         {
             warnings.push(Warning {
                 code: "gravity_out_of_plane".into(),

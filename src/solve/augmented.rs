@@ -1,45 +1,57 @@
 //! The friction-augmented matrix of eqs. (13) and (15), and Newton's Jacobian.
 
-use super::Problem;
+use super::{Problem, MAX_LOAD};
 use nalgebra::{DMatrix, DVector};
 
-/// The friction-augmented matrix at `lambda`, without term `skip`: φ_qᵀ − Σ dₖ sₖ ∇hₖᵀ Lₖ, with
-/// sₖ = (hₖ + cₖ)/hₖ for the paper's secant (`secant`) or 1 for Newton's tangent. `rhs` gets b plus,
-/// for the secant, the constant parts of the terms at zero load (those the secant cannot carry).
-#[allow(clippy::too_many_arguments)]
-pub fn augmented(
+/// Writes φ_qᵀ − Σₖ sₖ dₖ ∇hₖᵀ Lₖ at `lambda` into `m`, without term `skip`: sₖ = (hₖ + cₖ)/hₖ for
+/// the paper's secant (`secant`), 1 for Newton's tangent. Terms at zero load contribute no row
+/// (their gradient is zero); [`secant_rhs`] gives the secant's right-hand side for them.
+pub fn fill(
     p: &Problem,
     lambda: &DVector<f64>,
     skip: Option<usize>,
     secant: bool,
-    ws_y: &mut [f64],
-    ws_g: &mut [f64],
     m: &mut DMatrix<f64>,
-    rhs: &mut DVector<f64>,
 ) {
-    m.copy_from(&p.jt);
-    rhs.copy_from(&p.b);
+    p.jac.to_dense_transpose(m);
+    let (mut y, mut g) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
     for (k, t) in p.terms.iter().enumerate() {
         if Some(k) == skip {
             continue;
         }
         let dim = t.law.load_dim();
-        for (r, y) in ws_y.iter_mut().enumerate().take(dim) {
-            *y = t.load.row(r).dot(&lambda.transpose());
+        t.load(lambda.as_slice(), &mut y);
+        let h = t.law.value(&y[..dim]);
+        if h <= 0.0 {
+            continue;
         }
-        let h = t.law.value(&ws_y[..dim]);
-        if h > 0.0 {
-            t.law.gradient(&ws_y[..dim], ws_g);
-            let scale = if secant { (h + t.constant) / h } else { 1.0 };
-            for (r, g) in ws_g.iter().enumerate().take(dim) {
-                let coef = scale * g;
-                if coef != 0.0 {
-                    // m −= coef · dₖ Lₖ[r, :]
-                    m.ger(-coef, &t.dir, &t.load.row(r).transpose(), 1.0);
+        t.law.gradient(&y[..dim], &mut g);
+        let scale = if secant { (h + t.constant) / h } else { 1.0 };
+        for (row, gr) in t.geometry.load.iter().zip(&g[..dim]) {
+            let coef = scale * gr;
+            if coef == 0.0 {
+                continue;
+            }
+            for &(i, d) in &t.geometry.dir {
+                for &(c, l) in row {
+                    m[(i, c)] -= coef * d * l;
                 }
             }
-        } else if secant {
-            rhs.axpy(t.constant, &t.dir, 1.0);
+        }
+    }
+}
+
+/// b plus, for the secant, the constant part of the terms at zero load (which it cannot carry).
+pub fn secant_rhs(p: &Problem, lambda: &DVector<f64>, rhs: &mut DVector<f64>) {
+    rhs.copy_from(&p.b);
+    let mut y = [0.0; MAX_LOAD];
+    for t in &p.terms {
+        let dim = t.law.load_dim();
+        t.load(lambda.as_slice(), &mut y);
+        if t.law.value(&y[..dim]) <= 0.0 {
+            for &(i, d) in &t.geometry.dir {
+                rhs[i] += t.constant * d;
+            }
         }
     }
 }

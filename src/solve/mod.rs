@@ -20,10 +20,11 @@ mod residual;
 
 pub use residual::relative_residual;
 
+use crate::constraints::{FrictionGeometry, Jacobian};
 use crate::friction::LoadLaw;
 use crate::linalg::Lu;
 use crate::model::JointId;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// A solution method (`--method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,25 +69,42 @@ pub enum Criterion {
 #[derive(Debug, Clone)]
 pub struct FrictionTerm {
     pub joint: JointId,
-    /// dₖ: generalized force of a unit friction magnitude, the velocity sign included (n).
-    pub dir: DVector<f64>,
-    /// Lₖ: the joint's load vector from λ (load_dim × m).
-    pub load: DMatrix<f64>,
+    /// dₖ (the velocity sign included) and the rows of Lₖ.
+    pub geometry: FrictionGeometry,
     pub law: LoadLaw,
     /// cₖ: load-independent magnitude (preload and `<dynamics friction>`).
     pub constant: f64,
 }
 
-/// The equations of one sample.
+impl FrictionTerm {
+    /// The joint's load vector y = Lₖλ into `y`.
+    pub fn load(&self, lambda: &[f64], y: &mut [f64]) {
+        for (r, row) in self.geometry.load.iter().enumerate() {
+            y[r] = row.iter().map(|&(c, v)| v * lambda[c]).sum();
+        }
+    }
+
+    /// fₖ(λ) = hₖ(Lₖλ) + cₖ.
+    pub fn magnitude(&self, lambda: &[f64]) -> f64 {
+        let mut y = [0.0; MAX_LOAD];
+        self.load(lambda, &mut y);
+        self.law.value(&y[..self.law.load_dim()]) + self.constant
+    }
+}
+
+/// Longest load vector of any law.
+pub const MAX_LOAD: usize = 6;
+
+/// The equations of one sample: φ_qᵀλ = b + Σ dₖ fₖ(λ).
 #[derive(Debug, Clone)]
-pub struct Problem {
-    /// φ_qᵀ (n × m, square here).
-    pub jt: DMatrix<f64>,
-    /// Qᵉ + Q* − M q̈, constant friction of frictionless joints included.
+pub struct Problem<'a> {
+    /// φ_q (m × nv, square here); the equations use its transpose.
+    pub jac: &'a Jacobian,
+    /// Qᵉ + Q* − M v̇, with the friction that does not depend on the loads.
     pub b: DVector<f64>,
     pub terms: Vec<FrictionTerm>,
     /// Which rows of the equations are moments (N·m) rather than forces (N).
-    pub moment_rows: Vec<bool>,
+    pub moment_rows: &'a [bool],
 }
 
 /// How a sample ended.
@@ -118,57 +136,53 @@ pub const SINGULAR: f64 = 1e-12;
 /// Scratch space for a solve, allocated once per scene.
 #[derive(Debug, Clone)]
 pub struct Workspace {
-    pub lu_jt: Lu,
+    /// LU of the friction-augmented matrix (paper, Newton).
     pub lu_aug: Lu,
-    pub aug: DMatrix<f64>,
     pub r: DVector<f64>,
     pub prev: DVector<f64>,
-    pub y: Vec<f64>,
-    pub g: Vec<f64>,
+    pub step: DVector<f64>,
+    pub f: Vec<f64>,
+    pub scale: Vec<f64>,
 }
 
 impl Workspace {
     pub fn new(n: usize) -> Self {
         Self {
-            lu_jt: Lu::new(n),
             lu_aug: Lu::new(n),
-            aug: DMatrix::zeros(n, n),
             r: DVector::zeros(n),
             prev: DVector::zeros(n),
-            y: vec![0.0; 6],
-            g: vec![0.0; 6],
+            step: DVector::zeros(n),
+            f: Vec::new(),
+            scale: vec![0.0; n],
         }
     }
 }
 
-/// Factorises φ_qᵀ and solves the frictionless equations φ_qᵀ λ = b into `lambda`.
-pub fn frictionless(
-    p: &Problem,
-    ws: &mut Workspace,
-    lambda: &mut DVector<f64>,
-) -> Result<(), Failure> {
-    if !ws.lu_jt.factor(&p.jt) || ws.lu_jt.pivot_ratio < SINGULAR {
-        return Err(Failure::SingularPosition {
-            pivot_ratio: ws.lu_jt.pivot_ratio,
-        });
-    }
+/// Solves the frictionless equations φ_qᵀ λ = b into `lambda` with the LU of φ_q.
+pub fn frictionless(p: &Problem, jlu: &mut Lu, lambda: &mut DVector<f64>) {
     lambda.copy_from(&p.b);
-    ws.lu_jt.solve(lambda);
-    Ok(())
+    jlu.solve_transpose(lambda);
 }
 
-/// Solves one sample. `lambda` holds the warm start on entry (used by Newton only) and the
-/// solution on exit. Samples without load-dependent friction take one linear solve, 0 iterations.
+/// Solves one sample. `jlu` is the LU of φ_q (left by the kinematics); `lambda` holds the warm
+/// start on entry (used by Newton only) and the solution on exit. Samples without load-dependent
+/// friction take one linear solve and 0 iterations.
 pub fn solve(
     p: &Problem,
     method: Method,
     criterion: Criterion,
     warm_start: bool,
+    jlu: &mut Lu,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {
+    if jlu.pivot_ratio < SINGULAR {
+        return Err(Failure::SingularPosition {
+            pivot_ratio: jlu.pivot_ratio,
+        });
+    }
     if p.terms.is_empty() {
-        frictionless(p, ws, lambda)?;
+        frictionless(p, jlu, lambda);
         let residual = relative_residual(p, lambda, ws);
         return Ok(Solution {
             iterations: 0,
@@ -177,11 +191,11 @@ pub fn solve(
     }
     match method {
         Method::FixedPoint => {
-            frictionless(p, ws, lambda)?;
-            fixed_point::iterate(p, criterion, ws, lambda)
+            frictionless(p, jlu, lambda);
+            fixed_point::iterate(p, criterion, jlu, ws, lambda)
         }
         Method::Paper => {
-            frictionless(p, ws, lambda)?;
+            frictionless(p, jlu, lambda);
             paper::iterate(p, criterion, ws, lambda)
         }
         Method::Newton => {
@@ -196,7 +210,7 @@ pub fn solve(
                     Err(_) => spent = 1,
                 }
             }
-            frictionless(p, ws, lambda)?;
+            frictionless(p, jlu, lambda);
             let mut s = newton::iterate(p, criterion, ws, lambda)?;
             s.iterations += spent;
             Ok(s)
@@ -204,28 +218,23 @@ pub fn solve(
     }
 }
 
-/// Friction magnitudes fₖ = hₖ(Lₖλ) + cₖ.
-pub fn magnitudes(p: &Problem, lambda: &DVector<f64>) -> Vec<f64> {
-    p.terms
-        .iter()
-        .map(|t| {
-            let y = &t.load * lambda;
-            t.law.value(y.as_slice()) + t.constant
-        })
-        .collect()
+/// Friction magnitudes fₖ = hₖ(Lₖλ) + cₖ into `out`.
+pub fn magnitudes(p: &Problem, lambda: &DVector<f64>, out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(p.terms.iter().map(|t| t.magnitude(lambda.as_slice())));
 }
 
-/// Which terms make `aug` singular: each term whose removal makes it regular.
+/// Which terms make the friction-augmented matrix singular: each whose removal makes it regular.
 fn locking_joints(
     p: &Problem,
+    lambda: &DVector<f64>,
+    secant: bool,
     ws: &mut Workspace,
-    build: impl Fn(&Problem, Option<usize>, &mut DMatrix<f64>),
 ) -> Vec<JointId> {
     let mut culprits = Vec::new();
-    let mut m = ws.aug.clone();
     for k in 0..p.terms.len() {
-        build(p, Some(k), &mut m);
-        if ws.lu_aug.factor(&m) && ws.lu_aug.pivot_ratio >= SINGULAR {
+        augmented::fill(p, lambda, Some(k), secant, ws.lu_aug.matrix_mut());
+        if ws.lu_aug.factor_in_place() && ws.lu_aug.pivot_ratio >= SINGULAR {
             culprits.push(p.terms[k].joint);
         }
     }

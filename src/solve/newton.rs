@@ -1,12 +1,12 @@
 //! Newton's method on R(λ) = 0 with the exact Jacobian φ_qᵀ − Σ dₖ ∇hₖᵀ Lₖ.
 //!
 //! For the paper's homogeneous laws a Newton step is the paper's step (design notes, fact 2); with a
-//! preload or a stiction ramp the tangent keeps the convergence quadratic where the paper's secant
-//! does not. Warm-started from an extrapolation of the previous samples, it usually needs one or two
-//! steps. A backtracking line search on the residual keeps it from wandering at kinks of the law
-//! (zero load, the switch of a two-end contact).
+//! preload the tangent keeps the convergence quadratic where the paper's secant does not.
+//! Warm-started from an extrapolation of the previous samples, it usually needs one or two steps.
+//! A backtracking line search on the residual keeps it from wandering at kinks of the law (zero
+//! load, the switch of a two-end contact).
 
-use super::augmented::augmented;
+use super::augmented::fill;
 use super::residual::{relative_residual, residual};
 use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
 use nalgebra::DVector;
@@ -19,9 +19,6 @@ pub fn iterate(
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {
-    let mut m = ws.aug.clone();
-    let mut unused = DVector::zeros(p.b.len());
-    let (mut y, mut g) = (ws.y.clone(), ws.g.clone());
     let mut res = relative_residual(p, lambda, ws);
     if let Criterion::Relative(tol) = criterion {
         if res <= tol {
@@ -33,26 +30,23 @@ pub fn iterate(
     }
     for it in 1..=MAX_ITERATIONS {
         ws.prev.copy_from(lambda);
-        augmented(p, lambda, None, false, &mut y, &mut g, &mut m, &mut unused);
-        if !ws.lu_aug.factor(&m) || ws.lu_aug.pivot_ratio < SINGULAR {
+        fill(p, lambda, None, false, ws.lu_aug.matrix_mut());
+        if !ws.lu_aug.factor_in_place() || ws.lu_aug.pivot_ratio < SINGULAR {
             let pivot_ratio = ws.lu_aug.pivot_ratio;
             let prev = ws.prev.clone();
-            let joints = locking_joints(p, ws, |p, skip, out| {
-                let (mut y, mut g, mut r) = (vec![0.0; 6], vec![0.0; 6], DVector::zeros(p.b.len()));
-                augmented(p, &prev, skip, false, &mut y, &mut g, out, &mut r)
-            });
+            let joints = locking_joints(p, &prev, false, ws);
             return Err(Failure::SelfLocking {
                 joints,
                 pivot_ratio,
             });
         }
         residual(p, lambda, ws);
-        let mut step = ws.r.clone();
-        ws.lu_aug.solve(&mut step);
+        ws.step.copy_from(&ws.r);
+        ws.lu_aug.solve(&mut ws.step);
         let mut alpha = 1.0;
         loop {
             lambda.copy_from(&ws.prev);
-            lambda.axpy(-alpha, &step, 1.0);
+            lambda.axpy(-alpha, &ws.step, 1.0);
             let new_res = relative_residual(p, lambda, ws);
             if new_res < res || alpha < 1e-3 {
                 res = new_res;

@@ -3,14 +3,16 @@
 use super::{Problem, Workspace};
 use nalgebra::DVector;
 
-/// R(λ) = φ_qᵀλ − b − Σ dₖ fₖ(λ) into `ws.r`.
+/// R(λ) = φ_qᵀλ − b − Σ dₖ fₖ(λ) into `ws.r`; the magnitudes fₖ into `ws.f`.
 pub fn residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) {
     ws.r.copy_from(&p.b);
-    ws.r.gemv(1.0, &p.jt, lambda, -1.0);
-    for t in &p.terms {
-        let y = &t.load * lambda;
-        let f = t.law.value(y.as_slice()) + t.constant;
-        ws.r.axpy(-f, &t.dir, 1.0);
+    p.jac
+        .mul_transpose(1.0, lambda.as_slice(), -1.0, ws.r.as_mut_slice());
+    super::magnitudes(p, lambda, &mut ws.f);
+    for (t, f) in p.terms.iter().zip(&ws.f) {
+        for &(i, d) in &t.geometry.dir {
+            ws.r[i] -= f * d;
+        }
     }
 }
 
@@ -18,23 +20,28 @@ pub fn residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) {
 /// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|).
 pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) -> f64 {
     residual(p, lambda, ws);
-    let f = super::magnitudes(p, lambda);
+    for (s, b) in ws.scale.iter_mut().zip(p.b.iter()) {
+        *s = b.abs();
+    }
+    for r in 0..p.jac.nrows() {
+        let (cols, vals) = p.jac.row(r);
+        for (&c, v) in cols.iter().zip(vals) {
+            ws.scale[c] += (v * lambda[r]).abs();
+        }
+    }
+    for (t, f) in p.terms.iter().zip(&ws.f) {
+        for &(i, d) in &t.geometry.dir {
+            ws.scale[i] += (d * f).abs();
+        }
+    }
     let mut worst: f64 = 0.0;
     for group in [false, true] {
         let (mut rmax, mut scale): (f64, f64) = (0.0, 0.0);
         for i in 0..p.b.len() {
-            if p.moment_rows[i] != group {
-                continue;
+            if p.moment_rows[i] == group {
+                scale = scale.max(ws.scale[i]);
+                rmax = rmax.max(ws.r[i].abs());
             }
-            let mut s = p.b[i].abs();
-            for j in 0..lambda.len() {
-                s += (p.jt[(i, j)] * lambda[j]).abs();
-            }
-            for (t, fk) in p.terms.iter().zip(&f) {
-                s += (t.dir[i] * fk).abs();
-            }
-            scale = scale.max(s);
-            rmax = rmax.max(ws.r[i].abs());
         }
         if scale > 0.0 {
             worst = worst.max(rmax / scale);

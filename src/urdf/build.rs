@@ -93,9 +93,20 @@ fn mass_properties(
 /// A rigid body's inertia about its centre of mass is positive semi-definite and its principal
 /// moments obey the triangle inequality (each at most the sum of the other two).
 fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), String> {
-    let moments = SymmetricEigen::new(*inertia).eigenvalues;
+    // Scaled to entries of at most 1, so that huge values cannot overflow the eigensolver.
+    let scale = inertia.amax();
+    if scale == 0.0 {
+        return Ok(());
+    }
+    let Some(eigen) = SymmetricEigen::try_new(inertia / scale, f64::EPSILON, 1000) else {
+        return Err("its principal moments cannot be computed".to_string());
+    };
+    let moments = eigen.eigenvalues;
     let tol = INERTIA_TOL * moments.iter().map(|m| m.abs()).sum::<f64>();
-    let list = || format!("{:.6e}, {:.6e}, {:.6e}", moments[0], moments[1], moments[2]);
+    let list = || {
+        let m = moments * scale;
+        format!("{:.6e}, {:.6e}, {:.6e}", m[0], m[1], m[2])
+    };
     if moments.iter().any(|&m| m < -tol) {
         return Err(format!(
             "it is not positive semi-definite (principal moments {})",
@@ -258,5 +269,11 @@ mod tests {
         // Off-diagonal terms too large for the diagonal: an indefinite matrix.
         let off = Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         assert!(check_inertia(&off).is_err());
+        // Huge but finite values are judged like small ones.
+        let huge = Matrix3::from_diagonal(&Vector3::new(1e308, 1e308, 1e308));
+        assert!(check_inertia(&huge).is_ok());
+        let huge = Matrix3::new(2.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 2.0) * 5e307;
+        assert!(check_inertia(&huge).is_ok());
+        assert!(check_inertia(&(off * 1e300)).is_err());
     }
 }

@@ -3,7 +3,7 @@
 //! a number urdf-rs would silently drop, not at all).
 
 use super::source::{parse_list, Src};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::JointKind;
 use roxmltree::Node;
 
@@ -133,7 +133,7 @@ pub(super) fn xml_guards(src: &Src, robot: Node) -> Result<()> {
         if qname.starts_with(':') {
             return Err(src.err(node, format!("malformed element name '{qname}'")));
         }
-        let whole = &src.text[node.range()];
+        let whole = src.text.get(node.range()).unwrap_or_default();
         if !whole.ends_with("/>") {
             let closing = whole
                 .rfind("</")
@@ -144,7 +144,8 @@ pub(super) fn xml_guards(src: &Src, robot: Node) -> Result<()> {
             }
         }
         for attr in node.attributes() {
-            let attr_qname = &src.text[attr.range_qname()];
+            // roxmltree caps the length it records for a qname, so the range may be off.
+            let attr_qname = src.text.get(attr.range_qname()).unwrap_or_default();
             if attr_qname.starts_with(':') {
                 let msg = format!("malformed attribute name '{attr_qname}'");
                 return Err(src.err_attr_node(attr, msg));
@@ -187,10 +188,10 @@ fn subtree(src: &Src, top: Node) -> Result<()> {
                 .find(|c| c.is_text() && !c.text().unwrap_or("").trim().is_empty())
             {
                 let shown: String = text.text().unwrap_or("").trim().chars().take(20).collect();
-                return Err(src.err(
-                    text,
-                    format!("unexpected text '{shown}' in <{}>", src.qname(node)),
-                ));
+                let raw = src.text.get(text.range()).unwrap_or_default();
+                let at = text.range().start + raw.len() - raw.trim_start().len();
+                let msg = format!("unexpected text '{shown}' in <{}>", src.qname(node));
+                return Err(Error::input_at(src.pos(at), msg));
             }
             let children: Vec<Node> = node.children().filter(Node::is_element).collect();
             stack.extend(children.into_iter().rev());

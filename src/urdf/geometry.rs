@@ -2,7 +2,8 @@
 //! (contract §1.1): a revolute joint's pin radius from a coaxial collision cylinder, a prismatic
 //! joint's reaction arm from the child's extent along the axis. Mesh files are never read.
 
-use crate::error::{Error, Result};
+use super::source::error_at;
+use crate::error::Result;
 use crate::model::{CollisionShape, Joint, JointKind, Link, LinkId, Sourced, ValueSource};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
@@ -25,29 +26,21 @@ const RADIUS_AGREE: f64 = 1e-9;
 /// Fills in every pin radius and reaction arm the tags left out.
 pub(super) fn resolve_friction(links: &[Link], joints: &mut [Joint]) -> Result<()> {
     for j in 0..joints.len() {
-        let Some(spec) = &joints[j].friction else {
+        let joint = &joints[j];
+        let Some(spec) = &joint.friction else {
             continue;
         };
-        let joint = &joints[j];
-        let (pin_radius, reaction_arm) = match joint.kind {
-            k if k.is_rotational() && spec.pin_radius.is_none() => (
-                Some(pin_radius(links, joints, j).map_err(|m| Error::Input {
-                    pos: spec.pos.clone(),
-                    message: m,
-                })?),
-                None,
-            ),
-            JointKind::Prismatic if spec.reaction_arm.is_none() => {
-                (None, reaction_arm(&links[joint.child], joint))
-            }
-            _ => (None, None),
-        };
-        let spec = joints[j].friction.as_mut().expect("checked above");
-        if pin_radius.is_some() {
-            spec.pin_radius = pin_radius;
+        let mut pin = None;
+        if joint.kind.is_rotational() && spec.pin_radius.is_none() {
+            pin = Some(pin_radius(links, joints, j).map_err(|m| error_at(&spec.pos, m))?);
         }
-        if reaction_arm.is_some() {
-            spec.reaction_arm = reaction_arm;
+        let mut arm = None;
+        if joint.kind == JointKind::Prismatic && spec.reaction_arm.is_none() {
+            arm = reaction_arm(&links[joint.child], joint);
+        }
+        if let Some(spec) = joints[j].friction.as_mut() {
+            spec.pin_radius = spec.pin_radius.take().or(pin);
+            spec.reaction_arm = spec.reaction_arm.take().or(arm);
         }
     }
     Ok(())
@@ -183,7 +176,7 @@ fn pin_radius(links: &[Link], joints: &[Joint], j: usize) -> Result<Sourced<f64>
                  from the axis)",
                 f.describe(links),
                 f.offset,
-                f.tilt.asin()
+                f.tilt.min(1.0).asin()
             )
         })
         .unwrap_or_default();

@@ -95,7 +95,7 @@ impl<'t> Src<'t> {
 
     /// The element's name as written (`tribo:friction`, `link`), for messages.
     pub fn qname(&self, node: Node) -> &'t str {
-        let rest = &self.text[(node.range().start + 1).min(self.text.len())..];
+        let rest = self.text.get(node.range().start + 1..).unwrap_or_default();
         let end = rest
             .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
             .unwrap_or(rest.len());

@@ -147,10 +147,14 @@ impl Checker {
         for (k, (w, g)) in want.iter().zip(got).enumerate() {
             let err = (g - w).abs();
             let rel = if scale > 0.0 { err / scale } else { err };
-            if self.worst.as_ref().is_none_or(|(r, _)| rel > *r || rel.is_nan()) {
+            if self
+                .worst
+                .as_ref()
+                .is_none_or(|(r, _)| rel > *r || rel.is_nan())
+            {
                 self.worst = Some((rel, format!("{name} at step {k}")));
             }
-            if !(err <= rtol * scale) {
+            if err > rtol * scale || err.is_nan() {
                 bad += 1;
                 if worst.is_none_or(|(_, e)| err > e || err.is_nan()) {
                     worst = Some((k, err));
@@ -415,6 +419,12 @@ impl SliderCrank {
     /// The URDF text (planar in xy, axes along z).
     pub fn urdf(&self) -> String {
         let (r, l) = (self.r, self.l);
+        let piston = format!(
+            "<inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"{:e}\"/>\
+             <inertia ixx=\"{i:e}\" ixy=\"0\" ixz=\"0\" iyy=\"{i:e}\" iyz=\"0\" izz=\"{i:e}\"/></inertial>",
+            self.m[2],
+            i = self.izz[2]
+        );
         let inertial = |com: f64, m: f64, izz: f64, ixx: f64| {
             format!(
                 "<inertial><origin xyz=\"{com:e} 0 0\" rpy=\"0 0 0\"/><mass value=\"{m:e}\"/>\
@@ -451,12 +461,7 @@ impl SliderCrank {
 "#,
             crank = inertial(r / 2.0, self.m[0], self.izz[0], 1e-4),
             rod = inertial(l / 2.0, self.m[1], self.izz[1], 1e-3),
-            piston = format!(
-                "<inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"{:e}\"/>\
-                 <inertia ixx=\"{i:e}\" ixy=\"0\" ixz=\"0\" iyy=\"{i:e}\" iyz=\"0\" izz=\"{i:e}\"/></inertial>",
-                self.m[2],
-                i = self.izz[2]
-            ),
+            piston = piston,
             x0 = self.x0(),
             e = self.e,
             f0 = self.friction_tag(0),
@@ -576,11 +581,8 @@ impl SliderCrank {
         let o = [0.0, 0.0];
         let (pa, pb) = (k.pa, k.pb);
         // Forces and moments about the centre of mass, per body, from the external loads.
-        let mut fext = [[0.0; 2]; 3];
+        let mut fext = self.m.map(|m| scale(m, gravity));
         let mut mext = [0.0; 3];
-        for i in 0..3 {
-            fext[i] = scale(self.m[i], gravity);
-        }
         for &(i, p, f) in ext {
             fext[i] = add(fext[i], f);
             mext[i] += cross(sub(p, k.g[i]), f);
@@ -980,4 +982,236 @@ pub fn friction_power(step: &Value) -> f64 {
         .values()
         .map(|j| num(j, &["friction"]) * num(j, &["relative_velocity"]))
         .sum()
+}
+
+// ------------------------------------------------------------------------------------------------
+// Points on links, springs, tabulated loads
+// ------------------------------------------------------------------------------------------------
+
+/// The tree joints of a URDF text: (type, parent, child, origin xyz, origin rpy).
+pub struct TreeJoint {
+    pub kind: String,
+    pub parent: String,
+    pub child: String,
+    pub xyz: [f64; 3],
+    pub rpy: [f64; 3],
+}
+
+pub fn tree_joints(urdf: &str) -> Vec<TreeJoint> {
+    let doc = roxmltree::Document::parse(urdf).expect("URDF is XML");
+    doc.root_element()
+        .children()
+        .filter(|n| n.has_tag_name("joint"))
+        .map(|j| {
+            let link_of = |tag: &str| -> String {
+                j.children()
+                    .find(|c| c.has_tag_name(tag))
+                    .and_then(|c| c.attribute("link"))
+                    .unwrap_or_else(|| panic!("joint without <{tag} link>"))
+                    .to_string()
+            };
+            let origin = j.children().find(|c| c.has_tag_name("origin"));
+            TreeJoint {
+                kind: j.attribute("type").expect("joint type").to_string(),
+                parent: link_of("parent"),
+                child: link_of("child"),
+                xyz: parse_triple(origin.and_then(|o| o.attribute("xyz"))),
+                rpy: parse_triple(origin.and_then(|o| o.attribute("rpy"))),
+            }
+        })
+        .collect()
+}
+
+/// Links that are never the child of a joint (tree or loop): fixed to the world.
+pub fn root_links(urdf: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(urdf).expect("URDF is XML");
+    let children: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("joint") || n.tag_name().name() == "loop_joint")
+        .flat_map(|j| j.children().filter(|c| c.has_tag_name("child")))
+        .filter_map(|c| c.attribute("link"))
+        .collect();
+    doc.root_element()
+        .children()
+        .filter(|n| n.has_tag_name("link"))
+        .filter_map(|n| n.attribute("name"))
+        .filter(|n| !children.contains(n))
+        .map(str::to_string)
+        .collect()
+}
+
+/// What the power balance needs to know about a planar URDF model to place points on links from
+/// the centre-of-mass states of `--link-states` (which carry no orientation).
+pub struct PlanarModel {
+    pub props: Vec<MassProps>,
+    pub joints: Vec<TreeJoint>,
+    pub roots: Vec<String>,
+}
+
+impl PlanarModel {
+    pub fn new(urdf: &str) -> Self {
+        PlanarModel {
+            props: mass_props(urdf),
+            joints: tree_joints(urdf),
+            roots: root_links(urdf),
+        }
+    }
+
+    pub fn props(&self, link: &str) -> &MassProps {
+        self.props
+            .iter()
+            .find(|m| m.link == link)
+            .unwrap_or_else(|| panic!("no <inertial> for link {link}"))
+    }
+
+    /// World position and velocity of a point given in `link`'s frame (`world`: a fixed point).
+    ///
+    /// At the centre of mass this is the link state itself. Elsewhere the link's orientation is
+    /// recovered where it follows from the centre of mass alone: a link hinged to the fixed root
+    /// about z (its frame origin is the hinge, fixed; the angle of the centre of mass about it gives
+    /// the rotation), or a link sliding on the root (constant orientation, the joint origin's).
+    pub fn point(&self, step: &Value, link: &str, local: [f64; 3]) -> (V2, V2) {
+        if link == "world" || self.roots.iter().any(|r| r == link) {
+            return ([local[0], local[1]], [0.0, 0.0]);
+        }
+        let mp = self.props(link);
+        let st = link_state(step, link);
+        let com = [st.com[0], st.com[1]];
+        let vcom = [st.v[0], st.v[1]];
+        let d_local = [local[0] - mp.com[0], local[1] - mp.com[1]];
+        if d_local[0].abs() < 1e-15 && d_local[1].abs() < 1e-15 {
+            return (com, vcom);
+        }
+        let j = self
+            .joints
+            .iter()
+            .find(|j| j.child == link)
+            .unwrap_or_else(|| panic!("no tree joint has child {link}"));
+        assert!(
+            self.roots.contains(&j.parent),
+            "a point away from the centre of mass of {link}, which is not jointed to the root: \
+             its orientation is not known from the link states"
+        );
+        let angle = match j.kind.as_str() {
+            "revolute" | "continuous" => {
+                let c = [mp.com[0], mp.com[1]];
+                assert!(norm(c) > 1e-9, "{link}: centre of mass on the hinge");
+                let r = sub(com, [j.xyz[0], j.xyz[1]]);
+                r[1].atan2(r[0]) - c[1].atan2(c[0])
+            }
+            "prismatic" | "fixed" => j.rpy[2],
+            k => panic!("{link}: joint type {k} not handled"),
+        };
+        let p = add(com, rot(angle, d_local));
+        let v = add(vcom, wcross(st.w[2], sub(p, com)));
+        (p, v)
+    }
+}
+
+/// A spring-damper of a scenario: tension f = k (L − L0) + c L̇ pulls its ends together, so its
+/// power on the mechanism is −f L̇.
+#[derive(Clone, Debug)]
+pub struct Spring {
+    pub a: (String, [f64; 3]),
+    pub b: (String, [f64; 3]),
+    pub stiffness: f64,
+    pub rest_length: f64,
+    pub damping: f64,
+}
+
+impl Spring {
+    pub fn from_json(v: &Value) -> Spring {
+        let end = |e: &Value| -> (String, [f64; 3]) {
+            (
+                e["link"].as_str().expect("spring end link").to_string(),
+                if e["point"].is_array() {
+                    vec3(e, &["point"])
+                } else {
+                    [0.0; 3]
+                },
+            )
+        };
+        Spring {
+            a: end(&v["a"]),
+            b: end(&v["b"]),
+            stiffness: num(v, &["stiffness"]),
+            rest_length: num(v, &["rest_length"]),
+            damping: v["damping"].as_f64().unwrap_or(0.0),
+        }
+    }
+
+    pub fn power(&self, model: &PlanarModel, step: &Value) -> f64 {
+        let (pa, va) = model.point(step, &self.a.0, self.a.1);
+        let (pb, vb) = model.point(step, &self.b.0, self.b.1);
+        let d = sub(pb, pa);
+        let len = norm(d);
+        let ldot = dot(d, sub(vb, va)) / len;
+        -(self.stiffness * (len - self.rest_length) + self.damping * ldot) * ldot
+    }
+}
+
+/// A periodic table y(x), x in radians, linear between the points.
+pub struct Table {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub period: f64,
+}
+
+impl Table {
+    pub fn eval(&self, x: f64) -> f64 {
+        let mut xs = self.x.clone();
+        let mut ys = self.y.clone();
+        let x = xs[0] + (x - xs[0]).rem_euclid(self.period);
+        if xs[xs.len() - 1] < xs[0] + self.period {
+            xs.push(xs[0] + self.period);
+            ys.push(ys[0]);
+        }
+        let i = xs.partition_point(|&xi| xi <= x).clamp(1, xs.len() - 1);
+        let (xa, xb, ya, yb) = (xs[i - 1], xs[i], ys[i - 1], ys[i]);
+        ya + (yb - ya) * (x - xa) / (xb - xa)
+    }
+}
+
+/// Read `crank_angle_deg,pressure_Pa` (first column in degrees when the header says so), periodic
+/// over one revolution.
+pub fn read_angle_table(path: &Path) -> Table {
+    let text = std::fs::read_to_string(path).expect("read the table");
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
+    let header = lines.next().expect("a header");
+    let degrees = header.to_lowercase().contains("deg");
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for l in lines {
+        let f: Vec<f64> = l
+            .split(',')
+            .map(|t| t.trim().parse().expect("a number"))
+            .collect();
+        x.push(if degrees { f[0].to_radians() } else { f[0] });
+        y.push(f[1]);
+    }
+    Table {
+        x,
+        y,
+        period: 2.0 * PI,
+    }
+}
+
+/// The shipped models' directory.
+pub fn robots() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/robots"))
+}
+
+/// Every file exists in robots/, else print why the case is skipped.
+pub fn shipped(names: &[&str]) -> bool {
+    let missing: Vec<&&str> = names
+        .iter()
+        .filter(|n| !robots().join(n).exists())
+        .collect();
+    if missing.is_empty() {
+        true
+    } else {
+        eprintln!("SKIPPED: robots/{missing:?} not shipped yet");
+        false
+    }
 }

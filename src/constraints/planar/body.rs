@@ -56,6 +56,23 @@ impl BodyState {
         }
     }
 
+    /// The pose alone (velocities zero).
+    pub fn at(body: BodyRef, q: &[f64]) -> Self {
+        match body {
+            None => Self::GROUND,
+            Some(b) => {
+                let phi = q[3 * b + 2];
+                BodyState {
+                    r: Vector2::new(q[3 * b], q[3 * b + 1]),
+                    phi,
+                    rd: Vector2::zeros(),
+                    omega: 0.0,
+                    a: rot(phi),
+                }
+            }
+        }
+    }
+
     /// World (plane) position of the body-fixed point `s` (relative to the centre of mass).
     pub fn point(&self, s: Vector2<f64>) -> Vector2<f64> {
         self.r + self.a * s

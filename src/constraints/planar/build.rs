@@ -1,7 +1,8 @@
 //! Building the planar model from a mechanism: finding the plane, the bodies and the joint rows.
 
 use super::equations::{coordinate_row, Coordinate, Row};
-use super::{DriverRow, PlanarBody, PlanarJoint, PlanarModel, PlaneFrame};
+use super::{PlanarBody, PlanarJoint, PlanarModel, PlaneFrame};
+use crate::constraints::DriverRow;
 use crate::constraints::RowRange;
 use crate::model::{Joint, JointId, JointKind, Mechanism};
 use nalgebra::{Isometry3, Matrix3, Vector2, Vector3};
@@ -308,6 +309,16 @@ pub fn build(mech: &Mechanism, frame: PlaneFrame, driven: &[JointId]) -> PlanarM
             rows.push(coordinate_row(cd));
         }
     }
+    let mut length_scale: f64 = 0.0;
+    for b in &bodies {
+        length_scale = length_scale.max(b.q0[0].hypot(b.q0[1]));
+    }
+    for j in &joints {
+        length_scale = length_scale.max(j.sp.norm()).max(j.sc.norm());
+    }
+    if length_scale == 0.0 {
+        length_scale = 1.0;
+    }
     PlanarModel {
         frame,
         bodies,
@@ -316,6 +327,7 @@ pub fn build(mech: &Mechanism, frame: PlaneFrame, driven: &[JointId]) -> PlanarM
         rows,
         mimic_rows,
         drivers,
+        length_scale,
     }
 }
 

@@ -1,76 +1,43 @@
-//! Evaluating the planar model at a configuration: φ, φ_q, the acceleration terms, and the maps
-//! from multipliers to joint reactions.
+//! The planar model as a [`Model`]: evaluation of the rows, reactions, friction geometry, forces.
 
-use super::body::{cross, BodyRef, BodyState};
+use super::body::{cross, perp, rot, BodyRef, BodyState};
 use super::equations::RowValue;
 use super::{PlanarJoint, PlanarModel};
-use nalgebra::{DMatrix, DVector, Matrix3xX, Vector2};
-
-/// Constraint values at one configuration (a per-sample scratch, allocated once).
-#[derive(Debug, Clone)]
-pub struct ConstraintEval {
-    /// φ(q) without the drivers' prescribed values.
-    pub phi: DVector<f64>,
-    /// φ_q, m × n.
-    pub jac: DMatrix<f64>,
-    /// φ̇_q q̇ (so γ = −bias − φ_tt).
-    pub bias: DVector<f64>,
-    row: RowValue,
-}
-
-impl ConstraintEval {
-    pub fn new(m: usize, n: usize) -> Self {
-        Self {
-            phi: DVector::zeros(m),
-            jac: DMatrix::zeros(m, n),
-            bias: DVector::zeros(m),
-            row: RowValue::default(),
-        }
-    }
-}
+use crate::constraints::{
+    ConstraintEval, DriverRow, FrictionGeometry, LinkMotion, Model, RowRange,
+};
+use crate::friction::LoadLaw;
+use crate::model::{JointId, JointKind, LinkId};
+use nalgebra::{Matrix3xX, Vector2, Vector3};
 
 impl PlanarModel {
-    /// Evaluates every row at (q, q̇).
-    pub fn eval(&self, q: &[f64], qd: &[f64], out: &mut ConstraintEval) {
-        out.jac.fill(0.0);
-        for (r, row) in self.rows.iter().enumerate() {
-            row.eval(q, qd, &mut out.row);
-            out.phi[r] = out.row.phi;
-            out.bias[r] = out.row.bias;
-            for &(c, v) in &out.row.jac {
-                out.jac[(r, c)] += v;
-            }
-        }
-    }
-
     /// The linear map from the joint's multipliers to its reaction (parent on child) at the child's
     /// joint point: rows (Fx, Fy, M) in plane coordinates, columns the joint's rows of λ.
     pub fn reaction_map(
         &self,
         joint: &PlanarJoint,
         q: &[f64],
-        jac: &DMatrix<f64>,
+        eval: &ConstraintEval,
     ) -> Matrix3xX<f64> {
         let rows = joint.rows;
         let mut w = Matrix3xX::zeros(rows.len);
-        let zero = vec![0.0; q.len()];
+        let p = self.point(joint.child, joint.sc, q);
         // The generalized force of the rows on a body is −φ_qᵀλ; reduce it to the joint point.
-        let at_point = |body: usize, p: Vector2<f64>, sign: f64, w: &mut Matrix3xX<f64>| {
-            let state = BodyState::of(Some(body), q, &zero);
-            let d = p - state.r;
+        let mut at_point = |body: usize, sign: f64| {
+            let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
             for k in 0..rows.len {
-                let fx = -jac[(rows.start + k, 3 * body)];
-                let fy = -jac[(rows.start + k, 3 * body + 1)];
-                let mz = -jac[(rows.start + k, 3 * body + 2)];
+                let r = rows.start + k;
+                let fx = -eval.jac.get(r, 3 * body);
+                let fy = -eval.jac.get(r, 3 * body + 1);
+                let mz = -eval.jac.get(r, 3 * body + 2);
                 w[(0, k)] = sign * fx;
                 w[(1, k)] = sign * fy;
                 w[(2, k)] = sign * (mz - cross(d, Vector2::new(fx, fy)));
             }
         };
-        let p = self.point(joint.child, joint.sc, q);
         match (joint.child, joint.parent) {
-            (Some(c), _) => at_point(c, p, 1.0, &mut w),
-            (None, Some(pb)) => at_point(pb, p, -1.0, &mut w),
+            (Some(c), _) => at_point(c, 1.0),
+            (None, Some(pb)) => at_point(pb, -1.0),
             (None, None) => {}
         }
         w
@@ -80,35 +47,253 @@ impl PlanarModel {
     pub fn point(&self, body: BodyRef, s: Vector2<f64>, q: &[f64]) -> Vector2<f64> {
         match body {
             None => s,
-            Some(b) => {
-                let (sn, cs) = q[3 * b + 2].sin_cos();
-                Vector2::new(q[3 * b], q[3 * b + 1])
-                    + Vector2::new(cs * s.x - sn * s.y, sn * s.x + cs * s.y)
-            }
+            Some(b) => Vector2::new(q[3 * b], q[3 * b + 1]) + rot(q[3 * b + 2]) * s,
         }
     }
 
-    /// Adds to `out` the generalized force of a plane force `f` applied at the body-fixed point `s`.
-    pub fn add_point_force(
+    /// The body and body-fixed vector of a point given in a link's frame (or the world).
+    pub fn attach(&self, link: Option<LinkId>, p: &Vector3<f64>) -> (BodyRef, Vector2<f64>) {
+        match link {
+            None => (None, self.frame.to_plane(p)),
+            Some(l) => match self.body_of_link[l] {
+                Some(b) => (Some(b), self.bodies[b].local(&self.frame, p)),
+                // The root is fixed to the world at the identity.
+                None => (None, self.frame.to_plane(p)),
+            },
+        }
+    }
+
+    /// Adds the generalized force of a plane force `f` at the body-fixed point `s`.
+    fn add_plane_force(
         &self,
         body: BodyRef,
         s: Vector2<f64>,
         f: Vector2<f64>,
         q: &[f64],
-        out: &mut DVector<f64>,
+        out: &mut [f64],
     ) {
         if let Some(b) = body {
-            let arm = super::rot(q[3 * b + 2]) * s;
+            let arm = rot(q[3 * b + 2]) * s;
             out[3 * b] += f.x;
             out[3 * b + 1] += f.y;
             out[3 * b + 2] += cross(arm, f);
         }
     }
 
-    /// Adds a torque about n on a body.
-    pub fn add_torque(&self, body: BodyRef, t: f64, out: &mut DVector<f64>) {
+    /// Adds a plane force applied at a world (plane) point `p`.
+    fn add_force_at_point(
+        body: BodyRef,
+        p: Vector2<f64>,
+        f: Vector2<f64>,
+        q: &[f64],
+        out: &mut SparseOut,
+    ) {
         if let Some(b) = body {
-            out[3 * b + 2] += t;
+            let arm = p - Vector2::new(q[3 * b], q[3 * b + 1]);
+            out.push((3 * b, f.x));
+            out.push((3 * b + 1, f.y));
+            out.push((3 * b + 2, cross(arm, f)));
         }
+    }
+}
+
+type SparseOut = Vec<(usize, f64)>;
+
+impl Model for PlanarModel {
+    fn name(&self) -> &'static str {
+        "planar"
+    }
+    fn nq(&self) -> usize {
+        3 * self.bodies.len()
+    }
+    fn nv(&self) -> usize {
+        3 * self.bodies.len()
+    }
+    fn m(&self) -> usize {
+        self.rows.len()
+    }
+    fn q0(&self) -> Vec<f64> {
+        self.bodies.iter().flat_map(|b| b.q0).collect()
+    }
+    fn length_scale(&self) -> f64 {
+        self.length_scale
+    }
+    fn drivers(&self) -> &[DriverRow] {
+        &self.drivers
+    }
+    fn joint_rows(&self, joint: JointId) -> RowRange {
+        self.joints[joint].rows
+    }
+    fn row_is_angle(&self, row: usize) -> bool {
+        self.rows[row].is_angle()
+    }
+    fn velocity_is_angular(&self, i: usize) -> bool {
+        i % 3 == 2
+    }
+
+    fn eval(&self, q: &[f64], v: &[f64], out: &mut ConstraintEval) {
+        out.jac.clear();
+        let mut row = RowValue::default();
+        for (r, eq) in self.rows.iter().enumerate() {
+            eq.eval(q, v, &mut row);
+            out.phi[r] = row.phi;
+            out.bias[r] = row.bias;
+            for &(c, val) in &row.jac {
+                out.jac.push(c, val);
+            }
+            out.jac.end_row();
+        }
+    }
+
+    fn integrate(&self, q: &mut [f64], dv: &[f64], scale: f64) {
+        for (qi, d) in q.iter_mut().zip(dv) {
+            *qi += scale * d;
+        }
+    }
+
+    fn joint_coordinate(&self, joint: JointId, q: &[f64], v: &[f64]) -> Option<(f64, f64)> {
+        self.joints[joint].coordinate.map(|c| c.value(q, v))
+    }
+
+    fn reaction(
+        &self,
+        joint: JointId,
+        q: &[f64],
+        eval: &ConstraintEval,
+        lambda: &[f64],
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let pj = &self.joints[joint];
+        let w = self.reaction_map(pj, q, eval);
+        let lam = nalgebra::DVectorView::from_slice(&lambda[pj.rows.range()], pj.rows.len);
+        let y = w * lam;
+        (
+            self.frame.to_world(&Vector2::new(y[0], y[1])),
+            self.frame.n * y[2],
+        )
+    }
+
+    fn friction_geometry(
+        &self,
+        joint: JointId,
+        law: &LoadLaw,
+        q: &[f64],
+        eval: &ConstraintEval,
+        out: &mut FrictionGeometry,
+    ) {
+        let pj = &self.joints[joint];
+        out.dir.clear();
+        out.load.resize(2, Vec::new());
+        for l in &mut out.load {
+            l.clear();
+        }
+        // Unit friction on the child along/about the axis, and its reaction on the parent.
+        match pj.kind {
+            JointKind::Prismatic => {
+                let u = BodyState::at(pj.parent, q).a * pj.u;
+                let p = self.point(pj.child, pj.sc, q);
+                Self::add_force_at_point(pj.child, p, u, q, &mut out.dir);
+                Self::add_force_at_point(pj.parent, p, -u, q, &mut out.dir);
+            }
+            _ => {
+                if let Some(c) = pj.child {
+                    out.dir.push((3 * c + 2, pj.sigma));
+                }
+                if let Some(p) = pj.parent {
+                    out.dir.push((3 * p + 2, -pj.sigma));
+                }
+            }
+        }
+        // The load vector: (Fx, Fy) for a journal, (N, M) for a guide.
+        let w = self.reaction_map(pj, q, eval);
+        match law {
+            LoadLaw::Guide { .. } => {
+                let normal = perp(BodyState::at(pj.parent, q).a * pj.u);
+                for (k, c) in pj.rows.range().enumerate() {
+                    out.load[0].push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
+                    out.load[1].push((c, w[(2, k)]));
+                }
+            }
+            LoadLaw::Journal { .. } => {
+                for (k, c) in pj.rows.range().enumerate() {
+                    out.load[0].push((c, w[(0, k)]));
+                    out.load[1].push((c, w[(1, k)]));
+                }
+            }
+        }
+    }
+
+    fn inertia_and_gravity(
+        &self,
+        _q: &[f64],
+        _v: &[f64],
+        vdot: &[f64],
+        gravity: &Vector3<f64>,
+        out: &mut [f64],
+    ) {
+        let g = self.frame.to_plane(gravity);
+        for (i, body) in self.bodies.iter().enumerate() {
+            out[3 * i] = body.mass * (g.x - vdot[3 * i]);
+            out[3 * i + 1] = body.mass * (g.y - vdot[3 * i + 1]);
+            out[3 * i + 2] = -body.inertia * vdot[3 * i + 2];
+        }
+    }
+
+    fn add_point_force(
+        &self,
+        link: Option<LinkId>,
+        point: &Vector3<f64>,
+        f: &Vector3<f64>,
+        q: &[f64],
+        out: &mut [f64],
+    ) {
+        let (body, s) = self.attach(link, point);
+        self.add_plane_force(body, s, self.frame.to_plane(f), q, out);
+    }
+
+    fn point_motion(
+        &self,
+        link: Option<LinkId>,
+        point: &Vector3<f64>,
+        q: &[f64],
+        v: &[f64],
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let (body, s) = self.attach(link, point);
+        let st = BodyState::of(body, q, v);
+        let z = match body {
+            Some(b) => {
+                self.bodies[b].z
+                    + self
+                        .frame
+                        .n
+                        .dot(&(self.bodies[b].rot0 * (point - self.bodies[b].com_link)))
+            }
+            None => self.frame.n.dot(point),
+        };
+        (
+            self.frame.to_world(&st.point(s)) + self.frame.n * z,
+            self.frame.to_world(&st.point_velocity(s)),
+        )
+    }
+
+    fn link_motions(&self, q: &[f64], v: &[f64], vdot: &[f64]) -> Vec<(LinkId, LinkMotion)> {
+        let f = &self.frame;
+        self.bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let motion = LinkMotion {
+                    com: f.to_world(&Vector2::new(q[3 * i], q[3 * i + 1])) + f.n * b.z,
+                    velocity: f.to_world(&Vector2::new(v[3 * i], v[3 * i + 1])),
+                    acceleration: f.to_world(&Vector2::new(vdot[3 * i], vdot[3 * i + 1])),
+                    angular_velocity: f.n * v[3 * i + 2],
+                    angular_acceleration: f.n * vdot[3 * i + 2],
+                };
+                (b.link, motion)
+            })
+            .collect()
+    }
+
+    fn out_of_model(&self, v: &Vector3<f64>) -> f64 {
+        self.frame.n.dot(v)
     }
 }

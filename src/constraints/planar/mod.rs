@@ -14,9 +14,8 @@ mod eval;
 pub use body::{perp, rot, BodyRef, BodyState};
 pub use build::{build, detect_plane, NotPlanar};
 pub use equations::{Coordinate, Row, RowValue};
-pub use eval::ConstraintEval;
 
-use super::RowRange;
+use super::{DriverRow, RowRange};
 use crate::model::{JointId, JointKind, LinkId};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -85,13 +84,6 @@ pub struct PlanarJoint {
     pub coordinate: Option<Coordinate>,
 }
 
-/// A row that prescribes a joint's position (a driver, paper's φ(q, t) with explicit t).
-#[derive(Debug, Clone, Copy)]
-pub struct DriverRow {
-    pub joint: JointId,
-    pub row: usize,
-}
-
 /// The planar constraint model of a mechanism with its drivers.
 #[derive(Debug, Clone)]
 pub struct PlanarModel {
@@ -106,19 +98,7 @@ pub struct PlanarModel {
     /// Rows of `<mimic>` constraints: (follower joint, row).
     pub mimic_rows: Vec<(JointId, usize)>,
     pub drivers: Vec<DriverRow>,
-}
-
-impl PlanarModel {
-    /// Number of coordinates, 3 per moving body.
-    pub fn n(&self) -> usize {
-        3 * self.bodies.len()
-    }
-    /// Number of constraint rows, drivers included.
-    pub fn m(&self) -> usize {
-        self.rows.len()
-    }
-    /// The URDF configuration.
-    pub fn q0(&self) -> Vec<f64> {
-        self.bodies.iter().flat_map(|b| b.q0).collect()
-    }
+    /// Characteristic length: the largest distance of a centre of mass or joint point from its
+    /// reference.
+    pub length_scale: f64,
 }

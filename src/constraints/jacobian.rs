@@ -1,0 +1,129 @@
+//! The constraint Jacobian in compressed rows, with the constraint values that come with it.
+//!
+//! Rows are written one after the other ([`Jacobian::push`], [`Jacobian::end_row`]); an entry may
+//! appear twice in a row (a body on both sides of a joint) and the values add. The dense solvers
+//! expand it, the sparse ones take it as it is; the pattern is the same at every sample.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Sparse vector: (index, value) pairs, repeated indices add.
+pub type SparseVec = Vec<(usize, f64)>;
+
+/// A sparse m × n matrix in compressed rows.
+#[derive(Debug, Clone, Default)]
+pub struct Jacobian {
+    pub ncols: usize,
+    pub row_ptr: Vec<usize>,
+    pub col: Vec<usize>,
+    pub val: Vec<f64>,
+}
+
+impl Jacobian {
+    pub fn new(ncols: usize) -> Self {
+        Self {
+            ncols,
+            row_ptr: vec![0],
+            col: Vec::new(),
+            val: Vec::new(),
+        }
+    }
+
+    pub fn nrows(&self) -> usize {
+        self.row_ptr.len() - 1
+    }
+
+    pub fn clear(&mut self) {
+        self.row_ptr.truncate(1);
+        self.col.clear();
+        self.val.clear();
+    }
+
+    pub fn push(&mut self, col: usize, val: f64) {
+        self.col.push(col);
+        self.val.push(val);
+    }
+
+    pub fn end_row(&mut self) {
+        self.row_ptr.push(self.col.len());
+    }
+
+    /// Entries of row r: (columns, values).
+    pub fn row(&self, r: usize) -> (&[usize], &[f64]) {
+        let (a, b) = (self.row_ptr[r], self.row_ptr[r + 1]);
+        (&self.col[a..b], &self.val[a..b])
+    }
+
+    /// Sum of the row's entries in column c.
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        let (cols, vals) = self.row(r);
+        cols.iter()
+            .zip(vals)
+            .filter(|(&k, _)| k == c)
+            .map(|(_, v)| v)
+            .sum()
+    }
+
+    /// out = J x.
+    pub fn mul(&self, x: &[f64], out: &mut [f64]) {
+        for (r, o) in out.iter_mut().enumerate().take(self.nrows()) {
+            let (cols, vals) = self.row(r);
+            *o = cols.iter().zip(vals).map(|(&c, v)| v * x[c]).sum();
+        }
+    }
+
+    /// out = α·Jᵀ y + β·out.
+    pub fn mul_transpose(&self, alpha: f64, y: &[f64], beta: f64, out: &mut [f64]) {
+        for o in out.iter_mut() {
+            *o *= beta;
+        }
+        for (r, yr) in y.iter().enumerate().take(self.nrows()) {
+            let (cols, vals) = self.row(r);
+            for (&c, v) in cols.iter().zip(vals) {
+                out[c] += alpha * v * yr;
+            }
+        }
+    }
+
+    /// Writes J (m × n) densely into `out`.
+    pub fn to_dense(&self, out: &mut DMatrix<f64>) {
+        out.fill(0.0);
+        for r in 0..self.nrows() {
+            let (cols, vals) = self.row(r);
+            for (&c, v) in cols.iter().zip(vals) {
+                out[(r, c)] += v;
+            }
+        }
+    }
+
+    /// Writes Jᵀ (n × m) densely into `out`.
+    pub fn to_dense_transpose(&self, out: &mut DMatrix<f64>) {
+        out.fill(0.0);
+        for r in 0..self.nrows() {
+            let (cols, vals) = self.row(r);
+            for (&c, v) in cols.iter().zip(vals) {
+                out[(c, r)] += v;
+            }
+        }
+    }
+}
+
+/// Constraint values at one configuration (a per-sample scratch, allocated once).
+#[derive(Debug, Clone)]
+pub struct ConstraintEval {
+    /// φ(q) without the drivers' prescribed values.
+    pub phi: DVector<f64>,
+    /// φ_q, m × nv.
+    pub jac: Jacobian,
+    /// φ̇_q v (so γ = −bias − φ_tt).
+    pub bias: DVector<f64>,
+}
+
+impl ConstraintEval {
+    pub fn new(m: usize, nv: usize) -> Self {
+        Self {
+            phi: DVector::zeros(m),
+            jac: Jacobian::new(nv),
+            bias: DVector::zeros(m),
+        }
+    }
+}
