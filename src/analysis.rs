@@ -54,6 +54,8 @@ pub struct SampleResult {
     /// Friction on the child about/along the axis, per mechanism joint.
     pub friction: Vec<f64>,
     pub relative_velocity: Vec<f64>,
+    /// Drive efforts of the same motion without any friction (for comparison and plots).
+    pub frictionless_efforts: Vec<f64>,
 }
 
 /// Per-scene workspace.
@@ -214,7 +216,7 @@ impl<'s> Analysis<'s> {
         self.kin.solve_rates(model, &self.targets);
         let time = self.scene.schedule.samples[k].time;
         let mut flags = Vec::new();
-        let (b, terms, relative_velocity, signs) = self.equations(k, &mut flags);
+        let (b, b_frictionless, terms, relative_velocity, signs) = self.equations(k, &mut flags);
         let problem = Problem {
             jac: &self.kin.eval.jac,
             b,
@@ -262,6 +264,11 @@ impl<'s> Analysis<'s> {
         if self.history.len() > HISTORY {
             self.history.remove(0);
         }
+        // Without any friction: the loads alone (differs from the warm start's λ by the damping and
+        // constant friction of `<dynamics>`).
+        let mut pure = b_frictionless;
+        self.kin.lu.solve_transpose(&mut pure);
+        let frictionless_efforts = model.drivers().iter().map(|d| -pure[d.row]).collect();
         Ok(SampleResult {
             lambda,
             iterations: solution.iterations,
@@ -269,6 +276,7 @@ impl<'s> Analysis<'s> {
             flags,
             friction,
             relative_velocity,
+            frictionless_efforts,
         })
     }
 
@@ -307,7 +315,13 @@ impl<'s> Analysis<'s> {
         &self,
         k: usize,
         flags: &mut Vec<String>,
-    ) -> (DVector<f64>, Vec<FrictionTerm>, Vec<f64>, Vec<f64>) {
+    ) -> (
+        DVector<f64>,
+        DVector<f64>,
+        Vec<FrictionTerm>,
+        Vec<f64>,
+        Vec<f64>,
+    ) {
         let scene = self.scene;
         let model = self.model();
         let (q, v, vdot) = (
@@ -366,6 +380,7 @@ impl<'s> Analysis<'s> {
                 }
             }
         }
+        let b_frictionless = b.clone();
         let (omega_scale, v_scale) = velocity_scales(model, q, v);
         let mut terms = Vec::new();
         let nj = scene.mechanism.joints.len();
@@ -413,7 +428,7 @@ impl<'s> Analysis<'s> {
                 });
             }
         }
-        (b, terms, rel, signs)
+        (b, b_frictionless, terms, rel, signs)
     }
 
     /// Analyses every sample into a report.
@@ -496,6 +511,12 @@ impl<'s> Analysis<'s> {
             time: sample.time,
             drive_positions,
             drive_efforts,
+            frictionless_drive_efforts: model
+                .drivers()
+                .iter()
+                .zip(&r.frictionless_efforts)
+                .map(|(d, e)| (mech.joints[d.joint].name.clone(), *e))
+                .collect(),
             joints,
             iterations: r.iterations,
             residual: r.residual,

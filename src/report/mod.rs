@@ -54,6 +54,9 @@ pub struct Step {
     pub time: f64,
     pub drive_positions: Ordered<f64>,
     pub drive_efforts: Ordered<f64>,
+    /// Extension: the drive efforts of the same motion without friction (the damping and constant
+    /// friction of `<dynamics>` excluded too), for comparison.
+    pub frictionless_drive_efforts: Ordered<f64>,
     pub joints: Ordered<JointResult>,
     pub iterations: usize,
     pub residual: f64,
