@@ -217,8 +217,13 @@ impl<'s> Analysis<'s> {
         let time = self.scene.schedule.samples[k].time;
         let mut flags = Vec::new();
         let (b, b_frictionless, terms, relative_velocity, signs) = self.equations(k, &mut flags);
+        // With redundant constraints the unknowns are μ with λ = Qμ (see `kinematics::Reduction`).
+        let jac = match &self.kin.reduction {
+            None => &self.kin.eval.jac,
+            Some(red) => &red.r,
+        };
         let problem = Problem {
-            jac: &self.kin.eval.jac,
+            jac,
             b,
             terms,
             moment_rows: &self.moment_rows,
@@ -268,6 +273,10 @@ impl<'s> Analysis<'s> {
         // constant friction of `<dynamics>`).
         let mut pure = b_frictionless;
         self.kin.lu.solve_transpose(&mut pure);
+        let (lambda, pure) = match &self.kin.reduction {
+            None => (lambda, pure),
+            Some(red) => (red.expand(&lambda), red.expand(&pure)),
+        };
         let frictionless_efforts = model.drivers().iter().map(|d| -pure[d.row]).collect();
         Ok(SampleResult {
             lambda,
@@ -409,6 +418,11 @@ impl<'s> Analysis<'s> {
             }
             let law = f.law.unwrap_or(friction::LoadLaw::Journal { arm: 0.0 });
             model.friction_geometry(j, &law, q, &self.kin.eval, &mut unit);
+            if let Some(red) = &self.kin.reduction {
+                for row in &mut unit.load {
+                    *row = red.reduce_row(row);
+                }
+            }
             // Load-independent parts go to the right-hand side: damping, and the constant friction of
             // joints without a load-dependent law.
             let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };

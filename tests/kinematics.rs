@@ -3,7 +3,6 @@
 //! The position solve is Newton on φ = 0 and shares no code path with γ.
 
 use tribo::analysis::{Analysis, Options};
-use tribo::constraints::Model as _;
 use tribo::scenario::{Drive, Named, Scenario};
 use tribo::scene::{ModelChoice, Scene};
 use tribo::units::Quantity;

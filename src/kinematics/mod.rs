@@ -4,10 +4,40 @@
 //! With all freedoms driven φ_q is square and regular away from singular positions, so kinematics
 //! needs no dynamics (design notes, fact 1). One LU of φ_q per sample serves the velocity and the
 //! acceleration solves, and later the frictionless multipliers through its transpose.
+//!
+//! Redundant constraints (m > nv rows of rank nv, e.g. a planar linkage built from spatial
+//! joints) are handled by a thin QR factorisation φ_q = Q R: positions, velocities and
+//! accelerations are the least-squares solutions R⁻¹Qᵀ(…) of the consistent systems, and the
+//! multipliers are sought in the range of φ_q, λ = Q μ, which makes the dynamic equations
+//! Rᵀμ = … square again ([`Reduction`]). Without friction that is the minimum-norm λ.
 
-use crate::constraints::{ConstraintEval, Model};
+use crate::constraints::{ConstraintEval, Jacobian, Model, SparseVec};
 use crate::linalg::Lu;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
+
+/// The thin QR of a redundant φ_q (m > nv): λ = Q μ, and the square R stands in for φ_q.
+#[derive(Debug, Clone)]
+pub struct Reduction {
+    /// Q, m × nv with orthonormal columns.
+    pub q: DMatrix<f64>,
+    /// R, nv × nv, as a Jacobian (its transpose is the matrix of the reduced dynamic equations).
+    pub r: Jacobian,
+}
+
+impl Reduction {
+    /// λ = Q μ.
+    pub fn expand(&self, mu: &DVector<f64>) -> DVector<f64> {
+        &self.q * mu
+    }
+
+    /// A row over λ (length m) as a row over μ: row·Q.
+    pub fn reduce_row(&self, row: &SparseVec) -> SparseVec {
+        (0..self.q.ncols())
+            .map(|j| (j, row.iter().map(|&(i, v)| v * self.q[(i, j)]).sum::<f64>()))
+            .filter(|&(_, v)| v != 0.0)
+            .collect()
+    }
+}
 
 /// Prescribed positions, velocities and accelerations of the drivers at one sample.
 #[derive(Debug, Clone, Default)]
@@ -26,9 +56,13 @@ pub struct Kinematics {
     /// Accelerations (nv).
     pub vdot: DVector<f64>,
     pub eval: ConstraintEval,
-    /// LU of φ_q at the converged configuration.
+    /// LU of φ_q (or of R, with [`Self::reduction`]) at the converged configuration.
     pub lu: Lu,
+    /// Set when the constraints are redundant (m > nv).
+    pub reduction: Option<Reduction>,
+    dense: DMatrix<f64>,
     step: DVector<f64>,
+    dq: DVector<f64>,
     q_old: DVector<f64>,
     zero: DVector<f64>,
     /// Characteristic length of the mechanism, for scale-free position tolerances.
@@ -59,7 +93,10 @@ impl Kinematics {
             vdot: DVector::zeros(nv),
             eval: ConstraintEval::new(m, nv),
             lu: Lu::new(nv),
+            reduction: None,
+            dense: DMatrix::zeros(if m > nv { m } else { 0 }, nv),
             step: DVector::zeros(m),
+            dq: DVector::zeros(nv),
             q_old: DVector::zeros(model.nq()),
             zero: DVector::zeros(nv),
             length_scale: model.length_scale(),
@@ -85,13 +122,48 @@ impl Kinematics {
     }
 
     fn factor(&mut self) -> Result<(), AssemblyFailure> {
-        self.eval.jac.to_dense(self.lu.matrix_mut());
+        let (m, nv) = (self.eval.jac.nrows(), self.eval.jac.ncols);
+        if m == nv {
+            self.eval.jac.to_dense(self.lu.matrix_mut());
+        } else {
+            self.eval.jac.to_dense(&mut self.dense);
+            let qr = self.dense.clone().qr();
+            let r = qr.r();
+            self.lu.matrix_mut().copy_from(&r);
+            let mut rj = Jacobian::new(nv);
+            for i in 0..nv {
+                for j in i..nv {
+                    if r[(i, j)] != 0.0 {
+                        rj.push(j, r[(i, j)]);
+                    }
+                }
+                rj.end_row();
+            }
+            self.reduction = Some(Reduction { q: qr.q(), r: rj });
+        }
         if !self.lu.factor_in_place() || self.lu.pivot_ratio < SINGULAR_PIVOT_RATIO {
             return Err(AssemblyFailure::Singular {
                 pivot_ratio: self.lu.pivot_ratio,
             });
         }
         Ok(())
+    }
+
+    /// Solves φ_q x = rhs (m rows; least squares when redundant) into `self.dq`.
+    fn solve_rows(&mut self, rhs: &DVector<f64>) {
+        match &self.reduction {
+            None => self.dq.copy_from(rhs),
+            Some(red) => self.dq.copy_from(&(red.q.transpose() * rhs)),
+        }
+        self.lu.solve(&mut self.dq);
+    }
+
+    /// The matrix whose transpose is the dynamic equations' matrix: φ_q, or R when redundant.
+    pub fn equations_jacobian(&self) -> &Jacobian {
+        match &self.reduction {
+            None => &self.eval.jac,
+            Some(red) => &red.r,
+        }
     }
 
     /// Newton on φ(q) = target from the current `q`, with a step limit and backtracking so that it
@@ -101,10 +173,9 @@ impl Kinematics {
         model: &dyn Model,
         targets: &DriveTargets,
     ) -> Result<usize, AssemblyFailure> {
-        assert_eq!(
-            model.m(),
-            model.nv(),
-            "kinematics needs a square φ_q (redundant rows are removed by the scene)"
+        assert!(
+            model.m() >= model.nv(),
+            "every freedom is driven (checked by the scene)"
         );
         let l = self.length_scale;
         model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
@@ -115,9 +186,10 @@ impl Kinematics {
                 return Ok(it);
             }
             self.residual_into_step(model, targets);
-            self.lu.solve(&mut self.step);
+            let rhs = self.step.clone();
+            self.solve_rows(&rhs);
             // Limit the step: at most 0.5 rad in any angle, half the length scale in any position.
-            let biggest = self.step.iter().enumerate().fold(0.0f64, |b, (k, v)| {
+            let biggest = self.dq.iter().enumerate().fold(0.0f64, |b, (k, v)| {
                 b.max(if model.velocity_is_angular(k) {
                     v.abs() / 0.5
                 } else {
@@ -126,7 +198,7 @@ impl Kinematics {
             });
             let mut alpha = if biggest > 1.0 { 1.0 / biggest } else { 1.0 };
             self.q_old.copy_from(&self.q);
-            let step = self.step.clone();
+            let step = self.dq.clone();
             loop {
                 self.q.copy_from(&self.q_old);
                 model.integrate(self.q.as_mut_slice(), step.as_slice(), -alpha);
@@ -149,18 +221,20 @@ impl Kinematics {
     /// Velocities (eq. 3) and accelerations (eq. 4) at the solved position. Re-evaluates the
     /// constraint terms with v for γ; φ_q is already factorised by [`Self::solve_position`].
     pub fn solve_rates(&mut self, model: &dyn Model, targets: &DriveTargets) {
-        self.v.fill(0.0);
+        let mut rhs = DVector::zeros(model.m());
         for (d, v) in model.drivers().iter().zip(&targets.velocity) {
-            self.v[d.row] = *v;
+            rhs[d.row] = *v;
         }
-        self.lu.solve(&mut self.v);
+        self.solve_rows(&rhs);
+        self.v.copy_from(&self.dq);
         model.eval(self.q.as_slice(), self.v.as_slice(), &mut self.eval);
-        self.vdot.copy_from(&self.eval.bias);
-        self.vdot.neg_mut();
+        rhs.copy_from(&self.eval.bias);
+        rhs.neg_mut();
         for (d, a) in model.drivers().iter().zip(&targets.acceleration) {
-            self.vdot[d.row] += *a;
+            rhs[d.row] += *a;
         }
-        self.lu.solve(&mut self.vdot);
+        self.solve_rows(&rhs);
+        self.vdot.copy_from(&self.dq);
     }
 
     /// Taylor prediction of the next configuration, `dt` later.

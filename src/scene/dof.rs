@@ -79,12 +79,6 @@ impl DofCount {
             Some(p) => Error::input_at(p.clone(), msg),
             None => Error::input(msg),
         };
-        if self.redundant > 0 {
-            return Err(err(format!(
-                "the planar constraints are redundant ({} of {} equations are dependent); redundant mechanisms need the spatial model, not available yet",
-                self.redundant, self.equations
-            )));
-        }
         let names: Vec<&str> = driven
             .iter()
             .map(|&j| mech.joints[j].name.as_str())

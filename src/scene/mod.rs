@@ -97,6 +97,15 @@ impl Scene {
         dof.check_drives(&mechanism, &schedule.joints, scenario)?;
         let model: Box<dyn Model> = Box::new(planar::build(&mechanism, frame, &schedule.joints));
         let mut warnings = Vec::new();
+        if dof.redundant > 0 {
+            warnings.push(Warning {
+                code: "redundant_constraints".into(),
+                message: format!(
+                    "{} of the {} constraint equations are redundant: the reactions they share are not unique (tribo reports the minimum-norm ones), and neither is the friction they feed",
+                    dof.redundant, dof.equations
+                ),
+            });
+        }
         let loads = loads::resolve(&mechanism, model.as_ref(), scenario, &mut warnings)?;
         let gravity = scenario.gravity;
         let out = model.out_of_model(&gravity);
