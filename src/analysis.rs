@@ -67,6 +67,8 @@ pub struct Analysis<'s> {
     history: Vec<(f64, DVector<f64>)>,
     targets: DriveTargets,
     moment_rows: Vec<bool>,
+    /// The method of the last sample solved (for messages).
+    method: Method,
 }
 
 impl<'s> Analysis<'s> {
@@ -81,6 +83,7 @@ impl<'s> Analysis<'s> {
             moment_rows: (0..model.nv())
                 .map(|i| model.velocity_is_angular(i))
                 .collect(),
+            method: Method::Newton,
         }
     }
 
@@ -212,6 +215,7 @@ impl<'s> Analysis<'s> {
     /// Solves sample `k`.
     pub fn sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
         let model = self.model();
+        self.method = opts.method;
         self.position(k)?;
         self.kin.solve_rates(model, &self.targets);
         let time = self.scene.schedule.samples[k].time;
@@ -246,7 +250,17 @@ impl<'s> Analysis<'s> {
             &mut self.solver,
             &mut lambda,
         );
-        let solution = solution.map_err(|f| self.no_solution(k, f))?;
+        let solution = match solution {
+            Ok(s) => s,
+            // Past self-locking Newton finds no solution rather than a singular matrix: say which
+            // joints' friction the equations cannot satisfy.
+            Err(f @ (Failure::NoConvergence { .. } | Failure::Diverged { .. })) => {
+                let (joints, alone) = solve::unsatisfiable_friction(&problem, &mut self.kin.lu, &mut self.solver);
+                let f = if joints.is_empty() { f } else { Failure::NoSolutionWithFriction { joints, alone } };
+                return Err(self.no_solution(k, f));
+            }
+            Err(f) => return Err(self.no_solution(k, f)),
+        };
         if self.kin.lu.pivot_ratio < NEAR_SINGULAR {
             flags.push("near_singular_position".to_string());
         }
@@ -304,8 +318,17 @@ impl<'s> Analysis<'s> {
                 "self-locking: with the friction of joint {} the friction-augmented matrix is singular (relative pivot {pivot_ratio:.1e}); the mechanism cannot move this way against its friction",
                 names(&joints)
             ),
+            Failure::NoSolutionWithFriction { joints, alone: true } => format!(
+                "self-locking: the equations have no solution with the friction of joint {} opposing the motion, even without the other joints' friction; the mechanism cannot be driven this way against its friction",
+                names(&joints)
+            ),
+            Failure::NoSolutionWithFriction { joints, alone: false } => format!(
+                "self-locking: the equations have no solution with the friction of joints {} together opposing the motion (without any one of them they have); the mechanism cannot be driven this way against its friction",
+                names(&joints)
+            ),
             Failure::NoConvergence { iterations, residual } => format!(
-                "the friction iteration did not converge in {iterations} iterations (relative residual {residual:.2e}); try --method newton, or the friction is near self-locking"
+                "the friction iteration did not converge in {iterations} iterations (relative residual {residual:.2e}){}",
+                if self.method == Method::Newton { "; the friction may be near self-locking" } else { "; try --method newton" }
             ),
             Failure::Diverged { iterations } => format!(
                 "the friction iteration diverged after {iterations} iterations (friction too strong for the conventional method); use --method newton or paper"

@@ -1136,12 +1136,10 @@ fn bad_scenario_flags() {
     }
 }
 
-// analyser bug: a bad `--start` given on the command line is reported at the scenario file's
-// position of the drive's joint (`robots/slider_crank.json:5:22: the drive's start for continuous
-// joint `crank_joint` must be an angle`), as if the scenario file were wrong; the value came from
-// the flag, so the message should name `--start` and carry no file position.
+// Regression: a bad `--start` given on the command line was reported at the scenario file's
+// position of the drive's joint, as if the file were wrong; it must name `--start` and carry no file
+// position.
 #[test]
-#[ignore]
 fn bad_start_flag_is_not_blamed_on_the_scenario() {
     fails(
         slider_crank_with(&["--start", "1m"]),
@@ -1256,14 +1254,10 @@ fn self_locking_slider_has_no_solution() {
     assert_eq!(report["steps"].as_array().map(Vec::len), Some(7));
 }
 
-// analyser bug: with μ = 5 in the slider, `--method newton` fails at sample 7 with "the friction
-// iteration did not converge in 50 iterations (relative residual 1.03e-1); try --method newton, or
-// the friction is near self-locking": it does not name the joint `slider`, does not say
-// self-locking as the cause (only "near", as a guess), and advises --method newton to a user who is
-// already using it. Failure::SelfLocking (which names the joints) is only raised when the
-// augmented matrix happens to be singular at an iterate, not when no consistent friction exists.
+// Regression: with μ = 5 in the slider, `--method newton` failed at sample 7 with a generic "did
+// not converge ... try --method newton"; past self-locking Newton finds no solution rather than a
+// singular matrix, and the message must still name the joint and the cause.
 #[test]
-#[ignore]
 fn self_locking_names_the_joint_and_the_cause() {
     let dir = TempDir::new().unwrap();
     let urdf = self_locking_slider_crank(dir.path());

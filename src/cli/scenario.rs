@@ -80,6 +80,14 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
                 "--start, --step and --steps apply to a constant-speed drive, not to a trajectory",
             ));
         };
+        // Values from flags have no place in the file: messages about them must not point there.
+        if let Drive::Constant { joint, pos, .. } = &mut scenario.drive {
+            joint.pos = None;
+            *pos = None;
+        }
+        let Drive::Constant { start, step, steps, speed, .. } = &mut scenario.drive else {
+            unreachable!("checked above")
+        };
         if let Some(s) = &o.start {
             *start = quantity("start", s)?;
         }

@@ -66,11 +66,16 @@ fn check_dim(q: &Quantity, kind: JointKind, speed: bool, what: &str, named: &Nam
         (_, false) => "an angle (rad, deg, rev)",
         (_, true) => "an angular speed (rad/s, rpm, deg/s)",
     };
-    let msg = format!(
+    let mut msg = format!(
         "the drive's {what} for {} joint `{}` must be {want}",
         kind.name(),
         named.name
     );
+    if named.pos.is_none() {
+        // The drive came from command-line flags: say which flag sets the value.
+        let flag = if speed { "--drive JOINT=SPEED" } else { &format!("--{what}") };
+        msg = format!("{msg}: set it with {flag} (a --drive takes its start and step from the scenario, or 0 and 5deg)");
+    }
     Err(match &named.pos {
         Some(p) => Error::input_at(p.clone(), msg),
         None => Error::input(msg),

@@ -124,6 +124,9 @@ pub enum Failure {
         joints: Vec<JointId>,
         pivot_ratio: f64,
     },
+    /// Newton finds no solution, but does without the friction of these joints: beyond
+    /// self-locking, where the friction the motion demands exceeds what the loads allow.
+    NoSolutionWithFriction { joints: Vec<JointId>, alone: bool },
     /// The iteration did not reach the tolerance.
     NoConvergence { iterations: usize, residual: f64 },
     /// The iteration blew up (the conventional method beyond its contraction limit).
@@ -242,4 +245,34 @@ fn locking_joints(
         culprits = p.terms.iter().map(|t| t.joint).collect();
     }
     culprits
+}
+
+/// After a failed solve: the joints whose friction makes the equations unsolvable. First those
+/// whose friction alone (the other terms removed) already has no solution (`true`); if there is
+/// none, those without whose friction Newton (from the frictionless start) converges (`false`: they
+/// lock together). Empty when neither test singles a joint out (then the failure is not a clear
+/// self-locking).
+pub fn unsatisfiable_friction(p: &Problem, jlu: &mut Lu, ws: &mut Workspace) -> (Vec<JointId>, bool) {
+    let mut lambda = DVector::zeros(p.b.len());
+    let mut solves = |terms: Vec<FrictionTerm>, ws: &mut Workspace| {
+        let reduced = Problem { terms, ..p.clone() };
+        frictionless(&reduced, jlu, &mut lambda);
+        reduced.terms.is_empty() || newton::iterate(&reduced, Criterion::Relative(1e-10), ws, &mut lambda).is_ok()
+    };
+    let alone: Vec<JointId> = (0..p.terms.len())
+        .filter(|&k| !solves(vec![p.terms[k].clone()], ws))
+        .map(|k| p.terms[k].joint)
+        .collect();
+    if !alone.is_empty() {
+        return (alone, true);
+    }
+    let together = (0..p.terms.len())
+        .filter(|&k| {
+            let mut rest = p.terms.clone();
+            rest.remove(k);
+            solves(rest, ws)
+        })
+        .map(|k| p.terms[k].joint)
+        .collect();
+    (together, false)
 }
