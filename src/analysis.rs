@@ -255,8 +255,13 @@ impl<'s> Analysis<'s> {
             // Past self-locking Newton finds no solution rather than a singular matrix: say which
             // joints' friction the equations cannot satisfy.
             Err(f @ (Failure::NoConvergence { .. } | Failure::Diverged { .. })) => {
-                let (joints, alone) = solve::unsatisfiable_friction(&problem, &mut self.kin.lu, &mut self.solver);
-                let f = if joints.is_empty() { f } else { Failure::NoSolutionWithFriction { joints, alone } };
+                let (joints, alone) =
+                    solve::unsatisfiable_friction(&problem, &mut self.kin.lu, &mut self.solver);
+                let f = if joints.is_empty() {
+                    f
+                } else {
+                    Failure::NoSolutionWithFriction { joints, alone }
+                };
                 return Err(self.no_solution(k, f));
             }
             Err(f) => return Err(self.no_solution(k, f)),

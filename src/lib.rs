@@ -9,6 +9,7 @@
 //! by the chosen [`solve::Method`] → a report row.
 
 pub mod analysis;
+pub mod bench;
 pub mod cli;
 pub mod constraints;
 pub mod error;

@@ -2,7 +2,8 @@
 //!
 //! The hot loop solves with φ_q (velocities, accelerations) and with φ_qᵀ (multipliers) at every
 //! sample: one factorisation serves both through [`Lu::solve`] and [`Lu::solve_transpose`].
-//! nalgebra's LU consumes its matrix and has no transposed solve, hence this helper.
+//! nalgebra's LU consumes its matrix and has no transposed solve, hence this helper. The matrix is
+//! stored column-major, so the elimination runs over contiguous columns.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -12,9 +13,9 @@ pub struct Lu {
     perm: Vec<usize>,
     /// Smallest |pivot| over largest |pivot| of the last factorisation (of the equilibrated matrix).
     pub pivot_ratio: f64,
-    /// Column scaling applied before factorising (equilibration), undone in the solves.
-    col_scale: Vec<f64>,
+    /// Row and column scaling applied before factorising (equilibration), undone in the solves.
     row_scale: Vec<f64>,
+    col_scale: Vec<f64>,
     tmp: Vec<f64>,
 }
 
@@ -24,8 +25,8 @@ impl Lu {
             lu: DMatrix::zeros(n, n),
             perm: (0..n).collect(),
             pivot_ratio: 0.0,
-            col_scale: vec![1.0; n],
             row_scale: vec![1.0; n],
+            col_scale: vec![1.0; n],
             tmp: vec![0.0; n],
         }
     }
@@ -50,18 +51,41 @@ impl Lu {
     /// an exactly singular matrix.
     pub fn factor_in_place(&mut self) -> bool {
         let n = self.dim();
-        for i in 0..n {
-            let m = (0..n).fold(0.0f64, |m, j| m.max(self.lu[(i, j)].abs()));
-            self.row_scale[i] = if m > 0.0 { 1.0 / m } else { 1.0 };
-            for j in 0..n {
-                self.lu[(i, j)] *= self.row_scale[i];
+        if n == 0 {
+            self.pivot_ratio = 1.0;
+            return true;
+        }
+        let a = self.lu.as_mut_slice();
+        debug_assert_eq!(a.len(), n * n);
+        // Equilibrate: rows, then columns, to unit max-norm (plain comparisons: no NaN care needed,
+        // a NaN fails the pivot test below).
+        let rs = &mut self.row_scale;
+        rs.fill(0.0);
+        for j in 0..n {
+            for i in 0..n {
+                let v = a[j * n + i].abs();
+                if v > rs[i] {
+                    rs[i] = v;
+                }
             }
         }
+        for m in rs.iter_mut() {
+            *m = if *m > 0.0 { 1.0 / *m } else { 1.0 };
+        }
         for j in 0..n {
-            let m = (0..n).fold(0.0f64, |m, i| m.max(self.lu[(i, j)].abs()));
-            self.col_scale[j] = if m > 0.0 { 1.0 / m } else { 1.0 };
+            let col = &mut a[j * n..(j + 1) * n];
+            let mut m = 0.0f64;
             for i in 0..n {
-                self.lu[(i, j)] *= self.col_scale[j];
+                col[i] *= rs[i];
+                let v = col[i].abs();
+                if v > m {
+                    m = v;
+                }
+            }
+            let cs = if m > 0.0 { 1.0 / m } else { 1.0 };
+            self.col_scale[j] = cs;
+            for v in col.iter_mut() {
+                *v *= cs;
             }
         }
         for (k, p) in self.perm.iter_mut().enumerate() {
@@ -69,90 +93,113 @@ impl Lu {
         }
         let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
         for k in 0..n {
-            let (mut piv, mut best) = (k, self.lu[(k, k)].abs());
+            // Pivot: the largest entry of column k at or below the diagonal.
+            let (mut piv, mut best) = (k, a[k * n + k].abs());
             for i in k + 1..n {
-                let v = self.lu[(i, k)].abs();
+                let v = a[k * n + i].abs();
                 if v > best {
                     piv = i;
                     best = v;
                 }
             }
-            pmin = pmin.min(best);
-            pmax = pmax.max(best);
-            if best == 0.0 || !best.is_finite() {
+            if best.is_nan() || best == 0.0 || best == f64::INFINITY {
                 self.pivot_ratio = 0.0;
                 return false;
             }
+            pmin = pmin.min(best);
+            pmax = pmax.max(best);
             if piv != k {
-                self.lu.swap_rows(k, piv);
+                for j in 0..n {
+                    a.swap(j * n + k, j * n + piv);
+                }
                 self.perm.swap(k, piv);
             }
-            let d = self.lu[(k, k)];
-            for i in k + 1..n {
-                let l = self.lu[(i, k)] / d;
-                self.lu[(i, k)] = l;
-                if l != 0.0 {
-                    for j in k + 1..n {
-                        let u = self.lu[(k, j)];
-                        self.lu[(i, j)] -= l * u;
+            // Multipliers in column k, then update the trailing columns (contiguous axpys).
+            let (left, right) = a.split_at_mut((k + 1) * n);
+            let colk = &mut left[k * n + k..k * n + n];
+            let inv = 1.0 / colk[0];
+            for v in &mut colk[1..] {
+                *v *= inv;
+            }
+            let colk = &colk[1..];
+            for col in right.chunks_exact_mut(n) {
+                let akj = col[k];
+                if akj != 0.0 {
+                    let tail = &mut col[k + 1..];
+                    for (x, l) in tail.iter_mut().zip(colk) {
+                        *x -= l * akj;
                     }
                 }
             }
         }
-        self.pivot_ratio = if n == 0 { 1.0 } else { pmin / pmax };
+        self.pivot_ratio = pmin / pmax;
         true
     }
 
     /// Solves A x = b in place.
     pub fn solve(&mut self, b: &mut DVector<f64>) {
         let n = self.dim();
-        // (R A C) y = R b, x = C y; with P the row permutation: L U = P R A C.
-        for i in 0..n {
-            self.tmp[i] = b[self.perm[i]] * self.row_scale[self.perm[i]];
+        let a = self.lu.as_slice();
+        // L U = P R A C: (R A C) y = R b, x = C y.
+        for (t, &p) in self.tmp.iter_mut().zip(&self.perm) {
+            *t = b[p] * self.row_scale[p];
         }
-        for i in 0..n {
-            let mut s = self.tmp[i];
-            for j in 0..i {
-                s -= self.lu[(i, j)] * self.tmp[j];
+        // Forward with unit L, column by column.
+        for j in 0..n {
+            let tj = self.tmp[j];
+            if tj != 0.0 {
+                let col = &a[j * n..(j + 1) * n];
+                for (t, l) in self.tmp[j + 1..].iter_mut().zip(&col[j + 1..]) {
+                    *t -= l * tj;
+                }
             }
-            self.tmp[i] = s;
         }
-        for i in (0..n).rev() {
-            let mut s = self.tmp[i];
-            for j in i + 1..n {
-                s -= self.lu[(i, j)] * self.tmp[j];
+        // Backward with U, column by column.
+        for j in (0..n).rev() {
+            let col = &a[j * n..(j + 1) * n];
+            let tj = self.tmp[j] / col[j];
+            self.tmp[j] = tj;
+            if tj != 0.0 {
+                for (t, u) in self.tmp[..j].iter_mut().zip(&col[..j]) {
+                    *t -= u * tj;
+                }
             }
-            self.tmp[i] = s / self.lu[(i, i)];
         }
-        for i in 0..n {
-            b[i] = self.tmp[i] * self.col_scale[i];
+        for ((x, t), c) in b.iter_mut().zip(&self.tmp).zip(&self.col_scale) {
+            *x = t * c;
         }
     }
 
     /// Solves Aᵀ x = b in place.
     pub fn solve_transpose(&mut self, b: &mut DVector<f64>) {
         let n = self.dim();
-        // Aᵀ = R⁻¹ Pᵀ (L U)ᵀ... : (LU)ᵀ z = C b, x = R Pᵀ z.
-        for i in 0..n {
-            self.tmp[i] = b[i] * self.col_scale[i];
+        let a = self.lu.as_slice();
+        // Aᵀ = C⁻¹ Uᵀ Lᵀ P R⁻¹: Uᵀ w = C b, Lᵀ z = w, x = R Pᵀ z.
+        for ((t, x), c) in self.tmp.iter_mut().zip(b.iter()).zip(&self.col_scale) {
+            *t = x * c;
         }
+        // Uᵀ is lower triangular: row i of Uᵀ is column i of U (contiguous).
         for i in 0..n {
-            let mut s = self.tmp[i];
-            for j in 0..i {
-                s -= self.lu[(j, i)] * self.tmp[j];
-            }
-            self.tmp[i] = s / self.lu[(i, i)];
+            let col = &a[i * n..(i + 1) * n];
+            let s: f64 = col[..i]
+                .iter()
+                .zip(&self.tmp[..i])
+                .map(|(u, t)| u * t)
+                .sum();
+            self.tmp[i] = (self.tmp[i] - s) / col[i];
         }
+        // Lᵀ is unit upper triangular: row i of Lᵀ is column i of L below the diagonal.
         for i in (0..n).rev() {
-            let mut s = self.tmp[i];
-            for j in i + 1..n {
-                s -= self.lu[(j, i)] * self.tmp[j];
-            }
-            self.tmp[i] = s;
+            let col = &a[i * n..(i + 1) * n];
+            let s: f64 = col[i + 1..]
+                .iter()
+                .zip(&self.tmp[i + 1..])
+                .map(|(l, t)| l * t)
+                .sum();
+            self.tmp[i] -= s;
         }
-        for i in 0..n {
-            let p = self.perm[i];
-            b[p] = self.tmp[i] * self.row_scale[p];
+        for (t, &p) in self.tmp.iter().zip(&self.perm) {
+            b[p] = t * self.row_scale[p];
         }
     }
 }
@@ -161,9 +208,8 @@ impl Lu {
 mod tests {
     use super::*;
 
-    #[test]
-    fn solves_and_transposed_solves_match_a_direct_product() {
-        let a = DMatrix::from_row_slice(
+    fn sample() -> DMatrix<f64> {
+        DMatrix::from_row_slice(
             4,
             4,
             &[
@@ -172,7 +218,12 @@ mod tests {
                 3.0, 0.0, 1e-3, 1.0, //
                 0.2, 1.0, 4.0, 0.0,
             ],
-        );
+        )
+    }
+
+    #[test]
+    fn solves_and_transposed_solves_match_a_direct_product() {
+        let a = sample();
         let x = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]);
         let mut lu = Lu::new(4);
         assert!(lu.factor(&a));
@@ -182,6 +233,32 @@ mod tests {
         let mut bt = a.transpose() * &x;
         lu.solve_transpose(&mut bt);
         assert!((bt - &x).amax() < 1e-12);
+    }
+
+    #[test]
+    fn random_systems_solve_to_round_off() {
+        // A deterministic pseudo-random sweep of sizes and scalings.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in [1, 2, 3, 7, 12, 30] {
+            let a = DMatrix::from_fn(n, n, |i, j| {
+                next() * 10f64.powi(((i + 2 * j) % 5) as i32 - 2)
+            });
+            let x = DVector::from_fn(n, |_, _| next());
+            let mut lu = Lu::new(n);
+            assert!(lu.factor(&a));
+            let mut b = &a * &x;
+            lu.solve(&mut b);
+            let mut bt = a.transpose() * &x;
+            lu.solve_transpose(&mut bt);
+            assert!((b - &x).amax() < 1e-9, "n = {n}");
+            assert!((bt - &x).amax() < 1e-9, "n = {n}");
+        }
     }
 
     #[test]

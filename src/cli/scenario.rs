@@ -69,11 +69,12 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
     })?;
     if o.start.is_some() || o.step.is_some() || o.steps.is_some() {
         let Drive::Constant {
+            joint,
             start,
             step,
             steps,
             speed,
-            ..
+            pos,
         } = &mut scenario.drive
         else {
             return Err(Error::input(
@@ -81,13 +82,8 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
             ));
         };
         // Values from flags have no place in the file: messages about them must not point there.
-        if let Drive::Constant { joint, pos, .. } = &mut scenario.drive {
-            joint.pos = None;
-            *pos = None;
-        }
-        let Drive::Constant { start, step, steps, speed, .. } = &mut scenario.drive else {
-            unreachable!("checked above")
-        };
+        joint.pos = None;
+        *pos = None;
         if let Some(s) = &o.start {
             *start = quantity("start", s)?;
         }

@@ -116,6 +116,10 @@ pub struct ConstraintEval {
     pub jac: Jacobian,
     /// φ̇_q v (so γ = −bias − φ_tt).
     pub bias: DVector<f64>,
+    /// Scratch for the model's evaluation (e.g. cos φ, sin φ of every body), kept between calls.
+    pub work: Vec<f64>,
+    /// Scratch for one row's entries.
+    pub row: crate::constraints::planar::RowValue,
 }
 
 impl ConstraintEval {
@@ -124,6 +128,8 @@ impl ConstraintEval {
             phi: DVector::zeros(m),
             jac: Jacobian::new(nv),
             bias: DVector::zeros(m),
+            work: Vec::new(),
+            row: Default::default(),
         }
     }
 }

@@ -149,11 +149,11 @@ impl Kinematics {
         Ok(())
     }
 
-    /// Solves φ_q x = rhs (m rows; least squares when redundant) into `self.dq`.
-    fn solve_rows(&mut self, rhs: &DVector<f64>) {
+    /// Solves φ_q x = `self.step` (m rows; least squares when redundant) into `self.dq`.
+    fn solve_rows_from_step(&mut self) {
         match &self.reduction {
-            None => self.dq.copy_from(rhs),
-            Some(red) => self.dq.copy_from(&(red.q.transpose() * rhs)),
+            None => self.dq.copy_from(&self.step),
+            Some(red) => red.q.tr_mul_to(&self.step, &mut self.dq),
         }
         self.lu.solve(&mut self.dq);
     }
@@ -180,14 +180,22 @@ impl Kinematics {
         let l = self.length_scale;
         model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
         let mut res = self.scaled_residual(model, targets);
+        // `current`: the LU is of φ_q at the current q. After a full step that cut the residual by
+        // 1e3 or more, the next step reuses the LU (a chord step: the Jacobian has hardly changed);
+        // the converged configuration always gets its own factorisation, which the rates need.
+        let (mut current, mut reuse) = (false, false);
         for it in 0..MAX_NEWTON {
-            self.factor()?;
             if res <= POSITION_TOL {
+                if !current {
+                    self.factor()?;
+                }
                 return Ok(it);
             }
+            if !reuse {
+                self.factor()?;
+            }
             self.residual_into_step(model, targets);
-            let rhs = self.step.clone();
-            self.solve_rows(&rhs);
+            self.solve_rows_from_step();
             // Limit the step: at most 0.5 rad in any angle, half the length scale in any position.
             let biggest = self.dq.iter().enumerate().fold(0.0f64, |b, (k, v)| {
                 b.max(if model.velocity_is_angular(k) {
@@ -198,18 +206,19 @@ impl Kinematics {
             });
             let mut alpha = if biggest > 1.0 { 1.0 / biggest } else { 1.0 };
             self.q_old.copy_from(&self.q);
-            let step = self.dq.clone();
             loop {
                 self.q.copy_from(&self.q_old);
-                model.integrate(self.q.as_mut_slice(), step.as_slice(), -alpha);
+                model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), -alpha);
                 model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
                 let new_res = self.scaled_residual(model, targets);
                 if new_res < res || alpha < 1e-4 {
+                    reuse = alpha == 1.0 && new_res < 1e-3 * res;
                     res = new_res;
                     break;
                 }
                 alpha *= 0.5;
             }
+            current = false;
         }
         if res <= POSITION_TOL * 1e3 {
             self.factor()?;
@@ -221,19 +230,19 @@ impl Kinematics {
     /// Velocities (eq. 3) and accelerations (eq. 4) at the solved position. Re-evaluates the
     /// constraint terms with v for γ; φ_q is already factorised by [`Self::solve_position`].
     pub fn solve_rates(&mut self, model: &dyn Model, targets: &DriveTargets) {
-        let mut rhs = DVector::zeros(model.m());
+        self.step.fill(0.0);
         for (d, v) in model.drivers().iter().zip(&targets.velocity) {
-            rhs[d.row] = *v;
+            self.step[d.row] = *v;
         }
-        self.solve_rows(&rhs);
+        self.solve_rows_from_step();
         self.v.copy_from(&self.dq);
         model.eval(self.q.as_slice(), self.v.as_slice(), &mut self.eval);
-        rhs.copy_from(&self.eval.bias);
-        rhs.neg_mut();
+        self.step.copy_from(&self.eval.bias);
+        self.step.neg_mut();
         for (d, a) in model.drivers().iter().zip(&targets.acceleration) {
-            rhs[d.row] += *a;
+            self.step[d.row] += *a;
         }
-        self.solve_rows(&rhs);
+        self.solve_rows_from_step();
         self.vdot.copy_from(&self.dq);
     }
 

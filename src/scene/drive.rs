@@ -73,7 +73,11 @@ fn check_dim(q: &Quantity, kind: JointKind, speed: bool, what: &str, named: &Nam
     );
     if named.pos.is_none() {
         // The drive came from command-line flags: say which flag sets the value.
-        let flag = if speed { "--drive JOINT=SPEED" } else { &format!("--{what}") };
+        let flag = if speed {
+            "--drive JOINT=SPEED"
+        } else {
+            &format!("--{what}")
+        };
         msg = format!("{msg}: set it with {flag} (a --drive takes its start and step from the scenario, or 0 and 5deg)");
     }
     Err(match &named.pos {

@@ -14,6 +14,7 @@
 
 mod augmented;
 mod fixed_point;
+mod low_rank;
 mod newton;
 mod paper;
 mod residual;
@@ -146,6 +147,9 @@ pub struct Workspace {
     pub step: DVector<f64>,
     pub f: Vec<f64>,
     pub scale: Vec<f64>,
+    /// The friction-augmented matrix as a low-rank update of φ_qᵀ (few terms).
+    low_rank: low_rank::LowRank,
+    use_low_rank: bool,
 }
 
 impl Workspace {
@@ -157,6 +161,52 @@ impl Workspace {
             step: DVector::zeros(n),
             f: Vec::new(),
             scale: vec![0.0; n],
+            low_rank: Default::default(),
+            use_low_rank: false,
+        }
+    }
+}
+
+impl Workspace {
+    /// Readies the friction-augmented matrix of this sample's problem: the low-rank form when there
+    /// are few terms, else the full matrix at every factorisation.
+    fn prepare(&mut self, p: &Problem, jlu: &mut Lu) {
+        if p.terms.len() <= low_rank::MAX_TERMS {
+            self.low_rank.prepare(p, jlu);
+            self.use_low_rank = true;
+        } else {
+            self.use_low_rank = false;
+        }
+    }
+
+    /// Factorises the friction-augmented matrix at `lambda` (Newton's tangent or the paper's
+    /// secant); Err with the relative pivot when it is singular.
+    fn factor_augmented(
+        &mut self,
+        p: &Problem,
+        lambda: &DVector<f64>,
+        secant: bool,
+    ) -> Result<(), f64> {
+        let (ok, ratio) = if self.use_low_rank {
+            let mut ratio = 0.0;
+            (self.low_rank.factor(p, lambda, secant, &mut ratio), ratio)
+        } else {
+            augmented::fill(p, lambda, None, secant, self.lu_aug.matrix_mut());
+            (self.lu_aug.factor_in_place(), self.lu_aug.pivot_ratio)
+        };
+        if ok && ratio >= SINGULAR {
+            Ok(())
+        } else {
+            Err(ratio)
+        }
+    }
+
+    /// x ← K⁻¹x with the last [`Self::factor_augmented`].
+    fn solve_augmented(&mut self, jlu: &mut Lu, x: &mut DVector<f64>) {
+        if self.use_low_rank {
+            self.low_rank.solve(jlu, x);
+        } else {
+            self.lu_aug.solve(x);
         }
     }
 }
@@ -199,12 +249,14 @@ pub fn solve(
         }
         Method::Paper => {
             frictionless(p, jlu, lambda);
-            paper::iterate(p, criterion, ws, lambda)
+            ws.prepare(p, jlu);
+            paper::iterate(p, criterion, jlu, ws, lambda)
         }
         Method::Newton => {
             let mut spent = 0;
+            ws.prepare(p, jlu);
             if warm_start {
-                match newton::iterate(p, criterion, ws, lambda) {
+                match newton::iterate(p, criterion, jlu, ws, lambda) {
                     Ok(s) => return Ok(s),
                     // A poor extrapolation (e.g. across a velocity reversal): start afresh, and
                     // count what the failed attempt cost.
@@ -214,7 +266,7 @@ pub fn solve(
                 }
             }
             frictionless(p, jlu, lambda);
-            let mut s = newton::iterate(p, criterion, ws, lambda)?;
+            let mut s = newton::iterate(p, criterion, jlu, ws, lambda)?;
             s.iterations += spent;
             Ok(s)
         }
@@ -252,12 +304,18 @@ fn locking_joints(
 /// none, those without whose friction Newton (from the frictionless start) converges (`false`: they
 /// lock together). Empty when neither test singles a joint out (then the failure is not a clear
 /// self-locking).
-pub fn unsatisfiable_friction(p: &Problem, jlu: &mut Lu, ws: &mut Workspace) -> (Vec<JointId>, bool) {
+pub fn unsatisfiable_friction(
+    p: &Problem,
+    jlu: &mut Lu,
+    ws: &mut Workspace,
+) -> (Vec<JointId>, bool) {
     let mut lambda = DVector::zeros(p.b.len());
     let mut solves = |terms: Vec<FrictionTerm>, ws: &mut Workspace| {
         let reduced = Problem { terms, ..p.clone() };
         frictionless(&reduced, jlu, &mut lambda);
-        reduced.terms.is_empty() || newton::iterate(&reduced, Criterion::Relative(1e-10), ws, &mut lambda).is_ok()
+        ws.prepare(&reduced, jlu);
+        reduced.terms.is_empty()
+            || newton::iterate(&reduced, Criterion::Relative(1e-10), jlu, ws, &mut lambda).is_ok()
     };
     let alone: Vec<JointId> = (0..p.terms.len())
         .filter(|&k| !solves(vec![p.terms[k].clone()], ws))

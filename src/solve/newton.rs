@@ -6,9 +6,9 @@
 //! A backtracking line search on the residual keeps it from wandering at kinks of the law (zero
 //! load, the switch of a two-end contact).
 
-use super::augmented::fill;
-use super::residual::{relative_residual, residual};
-use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
+use super::residual::relative_residual;
+use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace};
+use crate::linalg::Lu;
 use nalgebra::DVector;
 
 const MAX_ITERATIONS: usize = 50;
@@ -16,6 +16,7 @@ const MAX_ITERATIONS: usize = 50;
 pub fn iterate(
     p: &Problem,
     criterion: Criterion,
+    jlu: &mut Lu,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {
@@ -30,9 +31,7 @@ pub fn iterate(
     }
     for it in 1..=MAX_ITERATIONS {
         ws.prev.copy_from(lambda);
-        fill(p, lambda, None, false, ws.lu_aug.matrix_mut());
-        if !ws.lu_aug.factor_in_place() || ws.lu_aug.pivot_ratio < SINGULAR {
-            let pivot_ratio = ws.lu_aug.pivot_ratio;
+        if let Err(pivot_ratio) = ws.factor_augmented(p, lambda, false) {
             let prev = ws.prev.clone();
             let joints = locking_joints(p, &prev, false, ws);
             return Err(Failure::SelfLocking {
@@ -40,9 +39,11 @@ pub fn iterate(
                 pivot_ratio,
             });
         }
-        residual(p, lambda, ws);
-        ws.step.copy_from(&ws.r);
-        ws.lu_aug.solve(&mut ws.step);
+        // ws.r holds R(λ) from the last residual evaluation (at this λ).
+        let mut step = std::mem::take(&mut ws.step);
+        step.copy_from(&ws.r);
+        ws.solve_augmented(jlu, &mut step);
+        ws.step = step;
         let mut alpha = 1.0;
         loop {
             lambda.copy_from(&ws.prev);

@@ -3,9 +3,10 @@
 //! eqs. 11–13), and (φ_qᵀ − Σ dₖ (fₖ/hₖ)∇hₖᵀLₖ) λᵢ = b is solved. For laws homogeneous of degree one
 //! in λ this is a Newton step (design notes, fact 2); a preload makes it a secant step.
 
-use super::augmented::{fill, secant_rhs};
+use super::augmented::secant_rhs;
 use super::residual::relative_residual;
-use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
+use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace};
+use crate::linalg::Lu;
 use nalgebra::DVector;
 
 const MAX_ITERATIONS: usize = 1_000;
@@ -13,14 +14,13 @@ const MAX_ITERATIONS: usize = 1_000;
 pub fn iterate(
     p: &Problem,
     criterion: Criterion,
+    jlu: &mut Lu,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {
     for it in 1..=MAX_ITERATIONS {
         ws.prev.copy_from(lambda);
-        fill(p, lambda, None, true, ws.lu_aug.matrix_mut());
-        if !ws.lu_aug.factor_in_place() || ws.lu_aug.pivot_ratio < SINGULAR {
-            let pivot_ratio = ws.lu_aug.pivot_ratio;
+        if let Err(pivot_ratio) = ws.factor_augmented(p, lambda, true) {
             let prev = ws.prev.clone();
             let joints = locking_joints(p, &prev, true, ws);
             return Err(Failure::SelfLocking {
@@ -29,7 +29,7 @@ pub fn iterate(
             });
         }
         secant_rhs(p, &ws.prev, lambda);
-        ws.lu_aug.solve(lambda);
+        ws.solve_augmented(jlu, lambda);
         let residual = relative_residual(p, lambda, ws);
         let done = match criterion {
             Criterion::Relative(tol) => residual <= tol,

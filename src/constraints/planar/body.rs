@@ -56,6 +56,23 @@ impl BodyState {
         }
     }
 
+    /// Like [`Self::of`] with (cos φ, sin φ) of every body precomputed in `trig`.
+    pub fn cached(body: BodyRef, q: &[f64], qd: &[f64], trig: &[f64]) -> Self {
+        match body {
+            None => Self::GROUND,
+            Some(b) => {
+                let (c, s) = (trig[2 * b], trig[2 * b + 1]);
+                BodyState {
+                    r: Vector2::new(q[3 * b], q[3 * b + 1]),
+                    phi: q[3 * b + 2],
+                    rd: Vector2::new(qd[3 * b], qd[3 * b + 1]),
+                    omega: qd[3 * b + 2],
+                    a: Matrix2::new(c, -s, s, c),
+                }
+            }
+        }
+    }
+
     /// The pose alone (velocities zero).
     pub fn at(body: BodyRef, q: &[f64]) -> Self {
         match body {

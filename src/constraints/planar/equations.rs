@@ -70,17 +70,21 @@ impl Row {
         }
     }
 
-    pub fn eval(&self, q: &[f64], qd: &[f64], out: &mut RowValue) {
+    /// Evaluates the row; `trig` holds (cos φ, sin φ) of every body (see [`BodyState::cached`]).
+    pub fn eval(&self, q: &[f64], qd: &[f64], trig: &[f64], out: &mut RowValue) {
         out.phi = 0.0;
         out.bias = 0.0;
         out.jac.clear();
-        self.eval_into(q, qd, 1.0, out);
+        self.eval_into(q, qd, trig, 1.0, out);
     }
 
-    fn eval_into(&self, q: &[f64], qd: &[f64], c: f64, out: &mut RowValue) {
+    fn eval_into(&self, q: &[f64], qd: &[f64], trig: &[f64], c: f64, out: &mut RowValue) {
         match *self {
             Row::Coincident { axis, i, si, j, sj } => {
-                let (bi, bj) = (BodyState::of(i, q, qd), BodyState::of(j, q, qd));
+                let (bi, bj) = (
+                    BodyState::cached(i, q, qd, trig),
+                    BodyState::cached(j, q, qd, trig),
+                );
                 let e = if axis == 0 {
                     Vector2::x()
                 } else {
@@ -99,7 +103,10 @@ impl Row {
                 sj,
                 offset,
             } => {
-                let (bi, bj) = (BodyState::of(i, q, qd), BodyState::of(j, q, qd));
+                let (bi, bj) = (
+                    BodyState::cached(i, q, qd, trig),
+                    BodyState::cached(j, q, qd, trig),
+                );
                 let wv = bi.a * w;
                 let wd = perp(wv) * bi.omega; // d/dt (A_i w)
                 let d = bj.point(sj) - bi.point(si);
@@ -121,7 +128,10 @@ impl Row {
                 sigma,
                 offset,
             } => {
-                let (bi, bj) = (BodyState::of(i, q, qd), BodyState::of(j, q, qd));
+                let (bi, bj) = (
+                    BodyState::cached(i, q, qd, trig),
+                    BodyState::cached(j, q, qd, trig),
+                );
                 out.phi += c * (sigma * (bj.phi - bi.phi) + offset);
                 out.add(j, Vector2::zeros(), c * sigma);
                 out.add(i, Vector2::zeros(), -c * sigma);
@@ -129,7 +139,7 @@ impl Row {
             Row::Constant(value) => out.phi += c * value,
             Row::Sum(ref terms) => {
                 for (k, row) in terms {
-                    row.eval_into(q, qd, c * k, out);
+                    row.eval_into(q, qd, trig, c * k, out);
                 }
             }
         }

@@ -1,7 +1,6 @@
 //! The planar model as a [`Model`]: evaluation of the rows, reactions, friction geometry, forces.
 
 use super::body::{cross, perp, rot, BodyRef, BodyState};
-use super::equations::RowValue;
 use super::{PlanarJoint, PlanarModel};
 use crate::constraints::{
     ConstraintEval, DriverRow, FrictionGeometry, LinkMotion, Model, RowRange,
@@ -133,9 +132,16 @@ impl Model for PlanarModel {
 
     fn eval(&self, q: &[f64], v: &[f64], out: &mut ConstraintEval) {
         out.jac.clear();
-        let mut row = RowValue::default();
+        let mut row = std::mem::take(&mut out.row);
+        let mut trig = std::mem::take(&mut out.work);
+        trig.clear();
+        for b in 0..self.bodies.len() {
+            let (s, c) = q[3 * b + 2].sin_cos();
+            trig.push(c);
+            trig.push(s);
+        }
         for (r, eq) in self.rows.iter().enumerate() {
-            eq.eval(q, v, &mut row);
+            eq.eval(q, v, &trig, &mut row);
             out.phi[r] = row.phi;
             out.bias[r] = row.bias;
             for &(c, val) in &row.jac {
@@ -143,6 +149,8 @@ impl Model for PlanarModel {
             }
             out.jac.end_row();
         }
+        out.row = row;
+        out.work = trig;
     }
 
     fn integrate(&self, q: &mut [f64], dv: &[f64], scale: f64) {

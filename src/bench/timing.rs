@@ -1,0 +1,43 @@
+//! Timing an analysis: repeated runs of one scene, the median time per sample.
+
+use crate::analysis::{Analysis, Options};
+use crate::error::Result;
+use crate::scene::Scene;
+use std::time::Instant;
+
+/// What a timed analysis measured.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Timing {
+    pub samples: usize,
+    /// Repetitions of the whole trajectory.
+    pub runs: usize,
+    /// Median over the runs of (analysis time / samples), seconds.
+    pub seconds_per_sample: f64,
+    /// Friction iterations of one run (all runs do the same work).
+    pub total_iterations: usize,
+}
+
+/// Analyses `scene` repeatedly for at least `min_seconds` (and at least 3 runs) and reports the
+/// median time per sample. The report's construction is included, its output is not.
+pub fn time_analysis(scene: &Scene, opts: &Options, min_seconds: f64) -> Result<Timing> {
+    let mut times = Vec::new();
+    let started = Instant::now();
+    let mut total_iterations = 0;
+    let samples = scene.schedule.samples.len().max(1);
+    while times.len() < 3 || started.elapsed().as_secs_f64() < min_seconds {
+        let t = Instant::now();
+        let report = Analysis::new(scene).run(opts)?;
+        times.push(t.elapsed().as_secs_f64() / samples as f64);
+        total_iterations = report.summary.total_iterations;
+        if times.len() >= 100_000 {
+            break;
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(Timing {
+        samples,
+        runs: times.len(),
+        seconds_per_sample: times[times.len() / 2],
+        total_iterations,
+    })
+}

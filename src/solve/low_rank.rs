@@ -1,0 +1,165 @@
+//! The friction-augmented matrix as a low-rank update of φ_qᵀ.
+//!
+//! K = φ_qᵀ − Σₖ dₖ gₖᵀ, one rank-one term per joint with friction (gₖ = sₖ ∇hₖᵀ Lₖ). Only the
+//! gₖ change from one iteration to the next, the dₖ and φ_q are fixed for the sample. With
+//! W = φ_q⁻ᵀ D computed once per sample (one transposed solve per term with the kinematics' LU),
+//! the Sherman–Morrison–Woodbury identity
+//!
+//! ```text
+//! K⁻¹x = y + W (I − G W)⁻¹ G y,     y = φ_q⁻ᵀ x
+//! ```
+//!
+//! costs per iteration one t × t factorisation (t the number of terms) instead of an n × n one.
+//! K is singular exactly when the capacitance C = I − G W is (det K = det φ_qᵀ · det C).
+
+use super::{Problem, MAX_LOAD};
+use crate::linalg::Lu;
+use nalgebra::{DMatrix, DVector};
+
+/// Largest number of friction terms for which the low-rank form is used (beyond it the full
+/// matrix is factorised: the t × t capacitance would cost more than it saves).
+pub const MAX_TERMS: usize = 24;
+
+/// Scratch and factors of the low-rank form.
+#[derive(Debug, Clone, Default)]
+pub struct LowRank {
+    /// W = φ_q⁻ᵀ D, n × t.
+    w: DMatrix<f64>,
+    /// G, t × n (dense rows).
+    g: DMatrix<f64>,
+    cap: Option<Lu>,
+    y: DVector<f64>,
+    z: DVector<f64>,
+}
+
+impl LowRank {
+    /// Computes W for this sample's terms.
+    pub fn prepare(&mut self, p: &Problem, jlu: &mut Lu) {
+        let (n, t) = (p.b.len(), p.terms.len());
+        if self.w.shape() != (n, t) {
+            self.w = DMatrix::zeros(n, t);
+            self.g = DMatrix::zeros(t, n);
+            self.cap = Some(Lu::new(t));
+            self.y = DVector::zeros(n);
+            self.z = DVector::zeros(t);
+        }
+        for (k, term) in p.terms.iter().enumerate() {
+            self.y.fill(0.0);
+            for &(i, d) in &term.geometry.dir {
+                self.y[i] += d;
+            }
+            jlu.solve_transpose(&mut self.y);
+            self.w.set_column(k, &self.y);
+        }
+    }
+
+    /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with
+    /// the pivot ratio of C in `pivot_ratio`.
+    pub fn factor(
+        &mut self,
+        p: &Problem,
+        lambda: &DVector<f64>,
+        secant: bool,
+        pivot_ratio: &mut f64,
+    ) -> bool {
+        let t = p.terms.len();
+        let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
+        self.g.fill(0.0);
+        for (k, term) in p.terms.iter().enumerate() {
+            let dim = term.law.load_dim();
+            term.load(lambda.as_slice(), &mut y);
+            let h = term.law.value(&y[..dim]);
+            if h <= 0.0 {
+                continue;
+            }
+            term.law.gradient(&y[..dim], &mut grad);
+            let scale = if secant { (h + term.constant) / h } else { 1.0 };
+            for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
+                for &(c, l) in row {
+                    self.g[(k, c)] += scale * gr * l;
+                }
+            }
+        }
+        let cap = self.cap.as_mut().expect("prepared");
+        let c = cap.matrix_mut();
+        c.gemm(-1.0, &self.g, &self.w, 0.0);
+        for k in 0..t {
+            c[(k, k)] += 1.0;
+        }
+        let ok = cap.factor_in_place();
+        *pivot_ratio = cap.pivot_ratio;
+        ok
+    }
+
+    /// x ← K⁻¹ x with the last factorisation.
+    pub fn solve(&mut self, jlu: &mut Lu, x: &mut DVector<f64>) {
+        jlu.solve_transpose(x);
+        self.z.gemv(1.0, &self.g, x, 0.0);
+        self.cap.as_mut().expect("factored").solve(&mut self.z);
+        x.gemv(1.0, &self.w, &self.z, 1.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::{FrictionGeometry, Jacobian};
+    use crate::friction::LoadLaw;
+    use crate::solve::FrictionTerm;
+
+    #[test]
+    fn woodbury_solve_matches_the_assembled_matrix() {
+        // A 4 × 4 φ_q with two journal terms.
+        let dense = [
+            [2.0, 0.3, 0.0, 1.0],
+            [0.1, 1.5, 0.2, 0.0],
+            [0.0, 0.4, 3.0, 0.5],
+            [1.0, 0.0, 0.2, 2.5],
+        ];
+        let mut jac = Jacobian::new(4);
+        for row in dense {
+            for (c, v) in row.iter().enumerate() {
+                jac.push(c, *v);
+            }
+            jac.end_row();
+        }
+        let term = |dir: Vec<(usize, f64)>, load: Vec<Vec<(usize, f64)>>| FrictionTerm {
+            joint: 0,
+            geometry: FrictionGeometry { dir, load },
+            law: LoadLaw::Journal { arm: 0.2 },
+            constant: 0.1,
+        };
+        let terms = vec![
+            term(
+                vec![(2, 1.0), (0, -0.5)],
+                vec![vec![(0, 1.0)], vec![(1, 1.0), (3, 0.5)]],
+            ),
+            term(vec![(3, 1.0)], vec![vec![(2, 1.0)], vec![(0, -0.3)]]),
+        ];
+        let moment_rows = vec![false; 4];
+        let p = Problem {
+            jac: &jac,
+            b: DVector::from_vec(vec![1.0, 2.0, -1.0, 0.5]),
+            terms,
+            moment_rows: &moment_rows,
+        };
+        let lambda = DVector::from_vec(vec![3.0, -1.0, 2.0, 0.7]);
+        let mut jlu = Lu::new(4);
+        jac.to_dense(jlu.matrix_mut());
+        assert!(jlu.factor_in_place());
+        for secant in [false, true] {
+            let mut full = Lu::new(4);
+            super::super::augmented::fill(&p, &lambda, None, secant, full.matrix_mut());
+            assert!(full.factor_in_place());
+            let mut lr = LowRank::default();
+            lr.prepare(&p, &mut jlu);
+            let mut pr = 0.0;
+            assert!(lr.factor(&p, &lambda, secant, &mut pr));
+            let rhs = DVector::from_vec(vec![0.3, -2.0, 1.0, 4.0]);
+            let (mut a, mut b) = (rhs.clone(), rhs.clone());
+            full.solve(&mut a);
+            lr.solve(&mut jlu, &mut b);
+            assert!((a - b).amax() < 1e-12);
+        }
+    }
+}
