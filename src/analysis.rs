@@ -266,7 +266,7 @@ impl<'s> Analysis<'s> {
             }
             Err(f) => return Err(self.no_solution(k, f)),
         };
-        if self.kin.lu.pivot_ratio < NEAR_SINGULAR {
+        if self.kin.lu.pivot_ratio() < NEAR_SINGULAR {
             flags.push("near_singular_position".to_string());
         }
         if !lambda.iter().all(|v| v.is_finite()) {

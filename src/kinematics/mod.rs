@@ -12,7 +12,7 @@
 //! Rᵀμ = … square again ([`Reduction`]). Without friction that is the minimum-norm λ.
 
 use crate::constraints::{ConstraintEval, Jacobian, Model, SparseVec};
-use crate::linalg::Lu;
+use crate::linalg::{Factorization, Lu};
 use nalgebra::{DMatrix, DVector};
 
 /// The thin QR of a redundant φ_q (m > nv): λ = Q μ, and the square R stands in for φ_q.
@@ -57,7 +57,7 @@ pub struct Kinematics {
     pub vdot: DVector<f64>,
     pub eval: ConstraintEval,
     /// LU of φ_q (or of R, with [`Self::reduction`]) at the converged configuration.
-    pub lu: Lu,
+    pub lu: Factorization,
     /// Set when the constraints are redundant (m > nv).
     pub reduction: Option<Reduction>,
     dense: DMatrix<f64>,
@@ -92,7 +92,12 @@ impl Kinematics {
             v: DVector::zeros(nv),
             vdot: DVector::zeros(nv),
             eval: ConstraintEval::new(m, nv),
-            lu: Lu::new(nv),
+            // Redundant constraints take the dense QR path.
+            lu: if m > nv {
+                Factorization::Dense(Lu::new(nv))
+            } else {
+                Factorization::for_size(nv)
+            },
             reduction: None,
             dense: DMatrix::zeros(if m > nv { m } else { 0 }, nv),
             step: DVector::zeros(m),
@@ -123,13 +128,12 @@ impl Kinematics {
 
     fn factor(&mut self) -> Result<(), AssemblyFailure> {
         let (m, nv) = (self.eval.jac.nrows(), self.eval.jac.ncols);
-        if m == nv {
-            self.eval.jac.to_dense(self.lu.matrix_mut());
+        let ok = if m == nv {
+            self.lu.factor_jacobian(&self.eval.jac, false)
         } else {
             self.eval.jac.to_dense(&mut self.dense);
             let qr = self.dense.clone().qr();
             let r = qr.r();
-            self.lu.matrix_mut().copy_from(&r);
             let mut rj = Jacobian::new(nv);
             for i in 0..nv {
                 for j in i..nv {
@@ -140,10 +144,16 @@ impl Kinematics {
                 rj.end_row();
             }
             self.reduction = Some(Reduction { q: qr.q(), r: rj });
-        }
-        if !self.lu.factor_in_place() || self.lu.pivot_ratio < SINGULAR_PIVOT_RATIO {
+            let lu = self
+                .lu
+                .dense_mut()
+                .expect("redundant constraints use the dense path");
+            lu.matrix_mut().copy_from(&r);
+            lu.factor_in_place()
+        };
+        if !ok || self.lu.pivot_ratio() < SINGULAR_PIVOT_RATIO {
             return Err(AssemblyFailure::Singular {
-                pivot_ratio: self.lu.pivot_ratio,
+                pivot_ratio: self.lu.pivot_ratio(),
             });
         }
         Ok(())

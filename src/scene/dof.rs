@@ -53,6 +53,27 @@ pub fn count_dof(model: &dyn Model) -> DofCount {
     }
 }
 
+/// The counts of a large model with its drivers, without a singular value decomposition: when the
+/// joint and driver equations are as many as the coordinates and the sparse LU of φ_q at the URDF
+/// configuration succeeds, φ_q is regular, so the joints' equations are independent and leave one
+/// freedom per driver. None when that cannot be shown (then [`count_dof`] decides).
+pub fn count_dof_square(model: &dyn Model) -> Option<DofCount> {
+    let (m, n, d) = (model.m(), model.nv(), model.drivers().len());
+    if m != n {
+        return None;
+    }
+    let mut eval = ConstraintEval::new(m, n);
+    model.eval(&model.q0(), &vec![0.0; n], &mut eval);
+    let mut lu = crate::linalg::Factorization::for_size(n);
+    lu.factor_jacobian(&eval.jac, false).then_some(DofCount {
+        coordinates: n,
+        equations: m - d,
+        rank: m - d,
+        dof: d,
+        redundant: 0,
+    })
+}
+
 /// Numerical rank by singular values.
 fn rank(a: &DMatrix<f64>) -> usize {
     if a.nrows() == 0 || a.ncols() == 0 {

@@ -93,9 +93,15 @@ impl Scene {
             }
         };
         let schedule = Schedule::new(&mechanism, scenario)?;
-        let dof = count_dof(&planar::build(&mechanism, frame, &[]));
-        dof.check_drives(&mechanism, &schedule.joints, scenario)?;
         let model: Box<dyn Model> = Box::new(planar::build(&mechanism, frame, &schedule.joints));
+        // Large mechanisms: a regular square φ_q proves the count without an SVD.
+        let dof = match (model.nv() > crate::linalg::DENSE_MAX)
+            .then(|| dof::count_dof_square(model.as_ref()))
+        {
+            Some(Some(d)) => d,
+            _ => count_dof(&planar::build(&mechanism, frame, &[])),
+        };
+        dof.check_drives(&mechanism, &schedule.joints, scenario)?;
         let mut warnings = Vec::new();
         if dof.redundant > 0 {
             warnings.push(Warning {

@@ -5,7 +5,7 @@
 
 use super::residual::relative_residual;
 use super::{magnitudes, Criterion, Failure, Problem, Solution, Workspace};
-use crate::linalg::Lu;
+use crate::linalg::Factorization;
 use nalgebra::DVector;
 
 const MAX_ITERATIONS: usize = 10_000;
@@ -13,7 +13,7 @@ const MAX_ITERATIONS: usize = 10_000;
 pub fn iterate(
     p: &Problem,
     criterion: Criterion,
-    jlu: &mut Lu,
+    jlu: &mut Factorization,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {

@@ -13,7 +13,7 @@
 //! K is singular exactly when the capacitance C = I − G W is (det K = det φ_qᵀ · det C).
 
 use super::{Problem, MAX_LOAD};
-use crate::linalg::Lu;
+use crate::linalg::{Factorization, Lu};
 use nalgebra::{DMatrix, DVector};
 
 /// Largest number of friction terms for which the low-rank form is used (beyond it the full
@@ -34,7 +34,7 @@ pub struct LowRank {
 
 impl LowRank {
     /// Computes W for this sample's terms.
-    pub fn prepare(&mut self, p: &Problem, jlu: &mut Lu) {
+    pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.w.shape() != (n, t) {
             self.w = DMatrix::zeros(n, t);
@@ -92,7 +92,7 @@ impl LowRank {
     }
 
     /// x ← K⁻¹ x with the last factorisation.
-    pub fn solve(&mut self, jlu: &mut Lu, x: &mut DVector<f64>) {
+    pub fn solve(&mut self, jlu: &mut Factorization, x: &mut DVector<f64>) {
         jlu.solve_transpose(x);
         self.z.gemv(1.0, &self.g, x, 0.0);
         self.cap.as_mut().expect("factored").solve(&mut self.z);
@@ -144,13 +144,12 @@ mod tests {
             moment_rows: &moment_rows,
         };
         let lambda = DVector::from_vec(vec![3.0, -1.0, 2.0, 0.7]);
-        let mut jlu = Lu::new(4);
-        jac.to_dense(jlu.matrix_mut());
-        assert!(jlu.factor_in_place());
+        let mut jlu = Factorization::Dense(Lu::new(4));
+        assert!(jlu.factor_jacobian(&jac, false));
         for secant in [false, true] {
-            let mut full = Lu::new(4);
-            super::super::augmented::fill(&p, &lambda, None, secant, full.matrix_mut());
-            assert!(full.factor_in_place());
+            let mut full = Factorization::Dense(Lu::new(4));
+            super::super::augmented::assemble(&p, &lambda, None, secant, &mut full);
+            assert!(full.pivot_ratio() > 0.0);
             let mut lr = LowRank::default();
             lr.prepare(&p, &mut jlu);
             let mut pr = 0.0;

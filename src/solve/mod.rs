@@ -23,7 +23,7 @@ pub use residual::relative_residual;
 
 use crate::constraints::{FrictionGeometry, Jacobian};
 use crate::friction::LoadLaw;
-use crate::linalg::Lu;
+use crate::linalg::Factorization;
 use crate::model::JointId;
 use nalgebra::DVector;
 
@@ -141,7 +141,7 @@ pub const SINGULAR: f64 = 1e-12;
 #[derive(Debug, Clone)]
 pub struct Workspace {
     /// LU of the friction-augmented matrix (paper, Newton).
-    pub lu_aug: Lu,
+    pub lu_aug: Factorization,
     pub r: DVector<f64>,
     pub prev: DVector<f64>,
     pub step: DVector<f64>,
@@ -155,7 +155,7 @@ pub struct Workspace {
 impl Workspace {
     pub fn new(n: usize) -> Self {
         Self {
-            lu_aug: Lu::new(n),
+            lu_aug: Factorization::for_size(n),
             r: DVector::zeros(n),
             prev: DVector::zeros(n),
             step: DVector::zeros(n),
@@ -170,7 +170,7 @@ impl Workspace {
 impl Workspace {
     /// Readies the friction-augmented matrix of this sample's problem: the low-rank form when there
     /// are few terms, else the full matrix at every factorisation.
-    fn prepare(&mut self, p: &Problem, jlu: &mut Lu) {
+    fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
         if p.terms.len() <= low_rank::MAX_TERMS {
             self.low_rank.prepare(p, jlu);
             self.use_low_rank = true;
@@ -191,8 +191,8 @@ impl Workspace {
             let mut ratio = 0.0;
             (self.low_rank.factor(p, lambda, secant, &mut ratio), ratio)
         } else {
-            augmented::fill(p, lambda, None, secant, self.lu_aug.matrix_mut());
-            (self.lu_aug.factor_in_place(), self.lu_aug.pivot_ratio)
+            let ok = augmented::assemble(p, lambda, None, secant, &mut self.lu_aug);
+            (ok, self.lu_aug.pivot_ratio())
         };
         if ok && ratio >= SINGULAR {
             Ok(())
@@ -202,7 +202,7 @@ impl Workspace {
     }
 
     /// x ← K⁻¹x with the last [`Self::factor_augmented`].
-    fn solve_augmented(&mut self, jlu: &mut Lu, x: &mut DVector<f64>) {
+    fn solve_augmented(&mut self, jlu: &mut Factorization, x: &mut DVector<f64>) {
         if self.use_low_rank {
             self.low_rank.solve(jlu, x);
         } else {
@@ -212,7 +212,7 @@ impl Workspace {
 }
 
 /// Solves the frictionless equations φ_qᵀ λ = b into `lambda` with the LU of φ_q.
-pub fn frictionless(p: &Problem, jlu: &mut Lu, lambda: &mut DVector<f64>) {
+pub fn frictionless(p: &Problem, jlu: &mut Factorization, lambda: &mut DVector<f64>) {
     lambda.copy_from(&p.b);
     jlu.solve_transpose(lambda);
 }
@@ -225,13 +225,13 @@ pub fn solve(
     method: Method,
     criterion: Criterion,
     warm_start: bool,
-    jlu: &mut Lu,
+    jlu: &mut Factorization,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {
-    if jlu.pivot_ratio < SINGULAR {
+    if jlu.pivot_ratio() < SINGULAR {
         return Err(Failure::SingularPosition {
-            pivot_ratio: jlu.pivot_ratio,
+            pivot_ratio: jlu.pivot_ratio(),
         });
     }
     if p.terms.is_empty() {
@@ -288,8 +288,9 @@ fn locking_joints(
 ) -> Vec<JointId> {
     let mut culprits = Vec::new();
     for k in 0..p.terms.len() {
-        augmented::fill(p, lambda, Some(k), secant, ws.lu_aug.matrix_mut());
-        if ws.lu_aug.factor_in_place() && ws.lu_aug.pivot_ratio >= SINGULAR {
+        if augmented::assemble(p, lambda, Some(k), secant, &mut ws.lu_aug)
+            && ws.lu_aug.pivot_ratio() >= SINGULAR
+        {
             culprits.push(p.terms[k].joint);
         }
     }
@@ -306,7 +307,7 @@ fn locking_joints(
 /// self-locking).
 pub fn unsatisfiable_friction(
     p: &Problem,
-    jlu: &mut Lu,
+    jlu: &mut Factorization,
     ws: &mut Workspace,
 ) -> (Vec<JointId>, bool) {
     let mut lambda = DVector::zeros(p.b.len());

@@ -8,7 +8,7 @@
 
 use super::residual::relative_residual;
 use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace};
-use crate::linalg::Lu;
+use crate::linalg::Factorization;
 use nalgebra::DVector;
 
 const MAX_ITERATIONS: usize = 50;
@@ -16,7 +16,7 @@ const MAX_ITERATIONS: usize = 50;
 pub fn iterate(
     p: &Problem,
     criterion: Criterion,
-    jlu: &mut Lu,
+    jlu: &mut Factorization,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {

@@ -6,7 +6,7 @@
 use super::augmented::secant_rhs;
 use super::residual::relative_residual;
 use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace};
-use crate::linalg::Lu;
+use crate::linalg::Factorization;
 use nalgebra::DVector;
 
 const MAX_ITERATIONS: usize = 1_000;
@@ -14,7 +14,7 @@ const MAX_ITERATIONS: usize = 1_000;
 pub fn iterate(
     p: &Problem,
     criterion: Criterion,
-    jlu: &mut Lu,
+    jlu: &mut Factorization,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {

@@ -1,0 +1,95 @@
+//! Linear solvers for the per-sample systems: a small dense LU for small mechanisms, faer's sparse
+//! LU (its symbolic analysis reused while the pattern stays the same) for large ones, chosen by
+//! size ([`Factorization::for_size`]).
+
+mod dense;
+mod sparse;
+
+pub use dense::Lu;
+pub use sparse::SparseLu;
+
+use crate::constraints::Jacobian;
+use nalgebra::DVector;
+
+/// Size above which the sparse LU is used.
+pub const DENSE_MAX: usize = 90;
+
+/// A factorisation of a square matrix, dense or sparse.
+#[derive(Debug, Clone)]
+pub enum Factorization {
+    Dense(Lu),
+    /// Boxed: large and rarely used.
+    Sparse(Box<SparseLu>),
+}
+
+impl Factorization {
+    /// Dense up to [`DENSE_MAX`] unknowns, sparse beyond.
+    pub fn for_size(n: usize) -> Self {
+        if n <= DENSE_MAX {
+            Factorization::Dense(Lu::new(n))
+        } else {
+            Factorization::Sparse(Box::new(SparseLu::new(n)))
+        }
+    }
+
+    /// Factorises a square Jacobian given by compressed rows (`transpose`: its transpose).
+    pub fn factor_jacobian(&mut self, jac: &Jacobian, transpose: bool) -> bool {
+        match self {
+            Factorization::Dense(lu) => {
+                if transpose {
+                    jac.to_dense_transpose(lu.matrix_mut());
+                } else {
+                    jac.to_dense(lu.matrix_mut());
+                }
+                lu.factor_in_place()
+            }
+            Factorization::Sparse(lu) => {
+                lu.clear();
+                for r in 0..jac.nrows() {
+                    let (cols, vals) = jac.row(r);
+                    for (&c, &v) in cols.iter().zip(vals) {
+                        if transpose {
+                            lu.push(c, r, v);
+                        } else {
+                            lu.push(r, c, v);
+                        }
+                    }
+                }
+                lu.factor()
+            }
+        }
+    }
+
+    /// Relative size of the smallest pivot (dense); 1 for a sparse factorisation that succeeded
+    /// (faer does not expose its pivots; singularity shows as a failed factorisation).
+    pub fn pivot_ratio(&self) -> f64 {
+        match self {
+            Factorization::Dense(lu) => lu.pivot_ratio,
+            Factorization::Sparse(lu) => lu.pivot_ratio,
+        }
+    }
+
+    /// x ← A⁻¹x.
+    pub fn solve(&mut self, x: &mut DVector<f64>) {
+        match self {
+            Factorization::Dense(lu) => lu.solve(x),
+            Factorization::Sparse(lu) => lu.solve(x, false),
+        }
+    }
+
+    /// x ← A⁻ᵀx.
+    pub fn solve_transpose(&mut self, x: &mut DVector<f64>) {
+        match self {
+            Factorization::Dense(lu) => lu.solve_transpose(x),
+            Factorization::Sparse(lu) => lu.solve(x, true),
+        }
+    }
+
+    /// The dense LU, if this is one (the redundancy reduction needs its matrix).
+    pub fn dense_mut(&mut self) -> Option<&mut Lu> {
+        match self {
+            Factorization::Dense(lu) => Some(lu),
+            Factorization::Sparse(_) => None,
+        }
+    }
+}
