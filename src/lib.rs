@@ -21,6 +21,7 @@ pub mod report;
 pub mod scenario;
 pub mod scene;
 pub mod solve;
+pub mod sweep;
 pub mod units;
 pub mod urdf;
 

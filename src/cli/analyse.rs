@@ -1,47 +1,79 @@
 //! `tribo analyse`.
 
 use super::args::{AnalyseArgs, Format, MethodArg, ModelArg};
+use super::progress::Progress;
 use crate::analysis::{Analysis, Options};
 use crate::error::{Error, Result};
 use crate::model::JointKind;
-use crate::report::{write_csv, write_table};
+use crate::report::plot::{report_svg, Abscissa, PlotSpec};
+use crate::report::{write_csv, write_table, Report, Summary};
+use crate::scenario::Drive;
 use crate::scene::{ModelChoice, Scene};
 use crate::solve::{Criterion, Method};
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
+use std::time::Instant;
 
-pub fn run(a: &AnalyseArgs) -> Result<()> {
-    if !(a.tol.is_finite() && a.tol > 0.0 && a.tol < 1.0) {
-        return Err(Error::input(format!(
-            "--tol {}: the relative tolerance must be in (0, 1)",
-            a.tol
-        )));
-    }
-    let format = a
-        .format
-        .unwrap_or(if a.output.is_none() && std::io::stdout().is_terminal() {
-            Format::Table
-        } else {
-            Format::Json
-        });
-    let mechanism = crate::urdf::read_urdf(&a.urdf)?;
-    let scenario = super::scenario::load(a.scenario.as_deref(), &a.overrides)?;
-    let choice = match a.model {
+pub fn model_choice(m: ModelArg) -> ModelChoice {
+    match m {
         ModelArg::Auto => ModelChoice::Auto,
         ModelArg::Planar => ModelChoice::Planar,
         ModelArg::Spatial => ModelChoice::Spatial,
-    };
-    let scene = Scene::new(mechanism, &scenario, choice)?;
-    let method = match a.method {
+    }
+}
+
+pub fn method(m: MethodArg) -> Method {
+    match m {
         MethodArg::Newton => Method::Newton,
         MethodArg::Paper => Method::Paper,
         MethodArg::FixedPoint => Method::FixedPoint,
-    };
+    }
+}
+
+pub fn check_tol(tol: f64) -> Result<()> {
+    if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+        return Err(Error::input(format!(
+            "--tol {tol}: the relative tolerance must be in (0, 1)"
+        )));
+    }
+    Ok(())
+}
+
+/// The default format: a table for a person at a terminal, JSON for everything else.
+pub fn format_or_default(format: Option<Format>, output: Option<&std::path::Path>) -> Format {
+    format.unwrap_or(if output.is_none() && std::io::stdout().is_terminal() {
+        Format::Table
+    } else {
+        Format::Json
+    })
+}
+
+pub fn run(a: &AnalyseArgs) -> Result<i32> {
+    check_tol(a.tol)?;
+    let format = format_or_default(a.format, a.output.as_deref());
+    let mechanism = crate::urdf::read_urdf(&a.urdf)?;
+    let scenario = super::scenario::load(a.scenario.as_deref(), &a.overrides)?;
+    let scene = Scene::new(mechanism, &scenario, model_choice(a.model))?;
+    let joints: Vec<&str> = scene
+        .mechanism
+        .joints
+        .iter()
+        .map(|j| j.name.as_str())
+        .collect();
+    let drives: Vec<&str> = scene
+        .schedule
+        .joints
+        .iter()
+        .map(|&j| scene.mechanism.joints[j].name.as_str())
+        .collect();
+    for t in &a.fail_above {
+        t.check_joint(&joints, &drives).map_err(Error::input)?;
+    }
     let opts = Options {
-        method,
+        method: method(a.method),
         criterion: Criterion::Relative(a.tol),
         link_states: a.link_states,
     };
-    let report = Analysis::new(&scene).run(&opts)?;
+    let report = analyse(&scene, &opts)?;
     let kinds: Vec<(String, bool)> = scene
         .mechanism
         .joints
@@ -56,30 +88,84 @@ pub fn run(a: &AnalyseArgs) -> Result<()> {
             buf.push(b'\n');
         }
         Format::Csv => {
-            let kinds: Vec<(String, bool)> = scene
-                .mechanism
-                .joints
-                .iter()
-                .map(|j| (j.name.clone(), j.kind == JointKind::Prismatic))
-                .collect();
-            write_csv(&report, &kinds, &mut buf).map_err(|e| Error::Io(e.to_string()))?;
+            write_csv(&report, &kinds, &mut buf).map_err(|e| Error::Io(e.to_string()))?
         }
         Format::Table => {
             write_table(&report, &kinds, &mut buf).map_err(|e| Error::Io(e.to_string()))?
         }
     }
-    match &a.output {
-        Some(path) => std::fs::write(path, &buf)
-            .map_err(|e| Error::Io(format!("cannot write {}: {e}", path.display()))),
-        None => {
-            let mut out = std::io::stdout().lock();
-            out.write_all(&buf).and_then(|_| out.flush()).or_else(|e| {
-                if e.kind() == std::io::ErrorKind::BrokenPipe {
-                    Ok(())
+    super::write_output(a.output.as_deref(), &buf)?;
+    if let Some(path) = &a.plot {
+        let abscissa = match &scenario.drive {
+            Drive::Trajectory(_) => Abscissa::Time,
+            Drive::Constant { .. } => {
+                let j = &scene.mechanism.joints[scene.schedule.joints[0]];
+                if j.kind == JointKind::Prismatic {
+                    Abscissa::DrivePosition(j.name.clone())
                 } else {
-                    Err(Error::Io(e.to_string()))
+                    Abscissa::DriveAngle(j.name.clone())
                 }
-            })
+            }
+        };
+        let spec = PlotSpec {
+            abscissa,
+            prismatic: kinds
+                .iter()
+                .filter(|(_, p)| *p)
+                .map(|(n, _)| n.clone())
+                .collect(),
+        };
+        let svg = report_svg(&report, &spec).map_err(Error::Io)?;
+        std::fs::write(path, svg)
+            .map_err(|e| Error::Io(format!("cannot write the plot {}: {e}", path.display())))?;
+    }
+    let mut exceeded = 0;
+    for t in &a.fail_above {
+        if let Some((value, true)) = t.check(&report) {
+            eprintln!(
+                "threshold exceeded: {} = {value:.6e} > {:e} (--fail-above {t})",
+                match &t.joint {
+                    Some(j) => format!("{}:{j}", t.metric),
+                    None => t.metric.to_string(),
+                },
+                t.limit
+            );
+            exceeded += 1;
         }
     }
+    Ok(if exceeded > 0 { 1 } else { 0 })
+}
+
+/// The analysis, with a progress bar when standard error is a terminal.
+///
+/// The bar needs a hook per sample, which [`Analysis::run`] does not offer; on a terminal the same
+/// loop is run here over [`Analysis::sample`] and [`Analysis::step`].
+fn analyse(scene: &Scene, opts: &Options) -> Result<Report> {
+    let n = scene.schedule.samples.len();
+    let Some(progress) = Progress::new(n, "samples") else {
+        return Analysis::new(scene).run(opts);
+    };
+    let started = Instant::now();
+    let mut analysis = Analysis::new(scene);
+    let mut steps = Vec::with_capacity(n);
+    let mut total = 0;
+    for k in 0..n {
+        let r = analysis.sample(k, opts)?;
+        total += r.iterations;
+        steps.push(analysis.step(k, &r, opts));
+        progress.inc();
+    }
+    let solve_seconds = started.elapsed().as_secs_f64();
+    drop(progress);
+    Ok(Report {
+        model: scene.model.name().into(),
+        method: opts.method.name().into(),
+        steps,
+        summary: Summary {
+            samples: n,
+            total_iterations: total,
+            solve_seconds,
+            warnings: scene.warnings.clone(),
+        },
+    })
 }

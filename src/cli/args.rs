@@ -1,5 +1,7 @@
 //! Command-line flags (contract §3), parsed by clap into [`Cli`].
 
+use crate::report::metrics::Threshold;
+use crate::sweep::SweepSpec;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -21,6 +23,14 @@ pub enum Command {
     Analyse(AnalyseArgs),
     /// Parse and validate a URDF and print the model summary.
     Check(CheckArgs),
+    /// Compare a report with a baseline sample by sample; exit 1 on a regression (for CI).
+    Compare(CompareArgs),
+    /// Analyse over a range of friction coefficients, drive speeds or load scales, on all cores.
+    Sweep(SweepArgs),
+    /// Print the JSON Schema of the report or of the scenario file.
+    Schema(SchemaArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(CompletionsArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -90,8 +100,112 @@ pub struct AnalyseArgs {
     /// Add every moving link's centre-of-mass motion to each step of the JSON report.
     #[arg(long)]
     pub link_states: bool,
+    /// Also draw an SVG: drive effort with the frictionless effort, reaction force magnitude and
+    /// friction power loss per joint.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// After writing the report, exit 1 if QUANTITY[:JOINT] exceeds VALUE (SI; repeatable), e.g.
+    /// peak_drive_effort=500, peak_force:crank_pin=2e4, mean_friction_power=100.
+    #[arg(long = "fail-above", value_name = "QUANTITY=VALUE", value_parser = parse_threshold)]
+    pub fail_above: Vec<Threshold>,
     #[command(flatten)]
     pub overrides: ScenarioOverrides,
+}
+
+fn parse_threshold(s: &str) -> Result<Threshold, String> {
+    s.parse()
+}
+
+fn parse_sweep(s: &str) -> Result<SweepSpec, String> {
+    s.parse()
+}
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The reference report (`tribo analyse ... --format json`).
+    pub baseline: PathBuf,
+    /// The report to check against it.
+    pub new: PathBuf,
+    /// Relative tolerance, against the largest absolute baseline value of each quantity.
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 1e-6,
+        allow_hyphen_values = true
+    )]
+    pub rtol: f64,
+    /// Absolute tolerance, in each quantity's SI unit.
+    #[arg(
+        long,
+        value_name = "A",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub atol: f64,
+    /// Do not compare the friction iterations of each sample.
+    #[arg(long)]
+    pub ignore_iterations: bool,
+    /// Rows of the table besides the regressions (the closest calls).
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub top: usize,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The mechanism.
+    pub urdf: PathBuf,
+    /// The scenario file (contract §2).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// What to vary: PARAM=START:END:COUNT (both ends included) or PARAM=V1,V2,...; PARAM is mu,
+    /// speed (with units, e.g. speed=500rpm:3000rpm:6) or load_scale.
+    #[arg(long, value_name = "PARAM=RANGE", value_parser = parse_sweep)]
+    pub param: SweepSpec,
+    /// For mu: the joints whose μ changes; default every joint with <tribo:friction>.
+    #[arg(long, value_name = "JOINT,...", value_delimiter = ',')]
+    pub joints: Option<Vec<String>>,
+    /// Output format; default `table` on a terminal, `json` otherwise.
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Write the rows to FILE instead of standard output.
+    #[arg(long, short, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Friction solution method.
+    #[arg(long, value_enum, default_value = "newton")]
+    pub method: MethodArg,
+    /// Relative tolerance of the friction iteration.
+    #[arg(long, value_name = "REL", default_value_t = 1e-10)]
+    pub tol: f64,
+    /// Constraint model: auto chooses planar when the mechanism is planar.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub model: ModelArg,
+    /// Worker threads; default one per core.
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub overrides: ScenarioOverrides,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SchemaKind {
+    /// The JSON report of `tribo analyse --format json`.
+    Report,
+    /// The scenario file.
+    Scenario,
+}
+
+#[derive(Debug, Args)]
+pub struct SchemaArgs {
+    /// Which document.
+    #[arg(value_enum)]
+    pub which: SchemaKind,
+}
+
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
 }
 
 #[derive(Debug, Args)]

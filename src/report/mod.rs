@@ -1,14 +1,20 @@
 //! The report (contract §4) and its renderings: JSON, CSV, a terminal table.
 
+pub mod compare;
 mod csv;
+pub mod metrics;
+pub mod plot;
+pub mod schema;
 mod table;
 
 pub use self::csv::write_csv;
 pub use table::write_table;
 
 use crate::scene::Warning;
+use schemars::JsonSchema;
+use serde::de::{Deserializer, MapAccess, Visitor};
 use serde::ser::{SerializeMap, Serializer};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The schema tag of the report.
 pub const SCHEMA: &str = "tribo.report/1";
@@ -33,13 +39,53 @@ impl<T: Serialize> Serialize for Ordered<T> {
     }
 }
 
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Ordered<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Entries<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for Entries<T> {
+            type Value = Ordered<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an object of named values")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Ordered<T>, A::Error> {
+                let mut out = Vec::with_capacity(map.size_hint().unwrap_or(0));
+                while let Some(entry) = map.next_entry::<String, T>()? {
+                    out.push(entry);
+                }
+                Ok(Ordered(out))
+            }
+        }
+        // The file's order is kept (URDF order in reports that tribo wrote).
+        d.deserialize_map(Entries(std::marker::PhantomData))
+    }
+}
+
+impl<T: JsonSchema> JsonSchema for Ordered<T> {
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("Ordered_{}", T::schema_name()).into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "type": "object",
+            "description": "Values by URDF name (joints in URDF order).",
+            "additionalProperties": generator.subschema_for::<T>(),
+        })
+    }
+}
+
 impl<T> Ordered<T> {
     pub fn get(&self, name: &str) -> Option<&T> {
         self.0.iter().find(|(k, _)| k == name).map(|(_, v)| v)
     }
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// The report of one analysis (contract §4; `to_json` adds the `schema` tag).
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct Report {
     pub model: String,
     pub method: String,
@@ -47,7 +93,8 @@ pub struct Report {
     pub summary: Summary,
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// One sample of the trajectory.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct Step {
     pub index: usize,
     /// s, from 0 at the first sample.
@@ -56,17 +103,19 @@ pub struct Step {
     pub drive_efforts: Ordered<f64>,
     /// Extension: the drive efforts of the same motion without friction (the damping and constant
     /// friction of `<dynamics>` excluded too), for comparison.
+    #[serde(default)]
     pub frictionless_drive_efforts: Ordered<f64>,
     pub joints: Ordered<JointResult>,
     pub iterations: usize,
     pub residual: f64,
     pub flags: Vec<String>,
     /// Extension (`--link-states`): each moving link's centre-of-mass motion.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub links: Option<Ordered<LinkState>>,
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// A joint's reaction and friction at one sample.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct JointResult {
     /// Reaction of the parent on the child at the joint frame's origin, world frame, N.
     pub force: [f64; 3],
@@ -78,7 +127,8 @@ pub struct JointResult {
     pub relative_velocity: f64,
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// A moving link's centre-of-mass motion, world frame (extension `--link-states`).
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct LinkState {
     pub com: [f64; 3],
     pub velocity: [f64; 3],
@@ -87,12 +137,34 @@ pub struct LinkState {
     pub angular_acceleration: [f64; 3],
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// Totals of the analysis.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct Summary {
     pub samples: usize,
     pub total_iterations: usize,
     pub solve_seconds: f64,
+    #[serde(deserialize_with = "deserialize_warnings")]
+    #[schemars(with = "Vec<WarningDoc>")]
     pub warnings: Vec<Warning>,
+}
+
+/// The JSON form of a [`Warning`], for the schema and for reading reports back.
+#[derive(Deserialize, JsonSchema)]
+#[schemars(rename = "Warning")]
+struct WarningDoc {
+    /// A stable code, e.g. `gravity_out_of_plane`.
+    code: String,
+    message: String,
+}
+
+fn deserialize_warnings<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Warning>, D::Error> {
+    Ok(Vec::<WarningDoc>::deserialize(d)?
+        .into_iter()
+        .map(|w| Warning {
+            code: w.code,
+            message: w.message,
+        })
+        .collect())
 }
 
 impl Report {
