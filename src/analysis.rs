@@ -278,11 +278,11 @@ impl<'s> Analysis<'s> {
         // Friction per joint, from the converged multipliers.
         let mut friction = vec![0.0; self.scene.mechanism.joints.len()];
         for (j, f) in self.scene.friction.iter().enumerate() {
-            let mut value = signs[j] * f.constant - f.damping * relative_velocity[j];
-            if let Some(term) = problem.terms.iter().find(|t| t.joint == j) {
-                value += signs[j] * (term.magnitude(lambda.as_slice()) - term.constant);
-            }
-            friction[j] = value;
+            friction[j] = signs[j] * f.constant - f.damping * relative_velocity[j];
+        }
+        for term in &problem.terms {
+            let j = term.joint;
+            friction[j] += signs[j] * (term.magnitude(lambda.as_slice()) - term.constant);
         }
         self.history.push((time, &lambda - &frictionless));
         if self.history.len() > HISTORY {
@@ -474,16 +474,19 @@ impl<'s> Analysis<'s> {
     }
 
     /// Analyses every sample into a report.
+    /// `summary.solve_seconds` is the time spent in [`Self::sample`] (kinematics and dynamics),
+    /// not in building the report rows.
     pub fn run(mut self, opts: &Options) -> Result<Report> {
-        let started = Instant::now();
         let mut steps = Vec::with_capacity(self.scene.schedule.samples.len());
         let mut total = 0;
+        let mut solve_seconds = 0.0;
         for k in 0..self.scene.schedule.samples.len() {
+            let started = Instant::now();
             let r = self.sample(k, opts)?;
+            solve_seconds += started.elapsed().as_secs_f64();
             total += r.iterations;
             steps.push(self.step(k, &r, opts));
         }
-        let solve_seconds = started.elapsed().as_secs_f64();
         Ok(Report {
             model: self.model().name().into(),
             method: opts.method.name().into(),

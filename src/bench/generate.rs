@@ -90,7 +90,7 @@ pub fn inline_engine(n: usize, mu: f64) -> Generated {
         [0.0, 0.0, 0.05 * n as f64],
         0.00544 * n as f64,
     );
-    u.push_str("</link>");
+    u.push_str("</link>\n");
     let friction = |u: &mut String| {
         let _ = write!(u, r#"<tribo:friction mu="{mu}" pin_radius="0.025"/>"#);
     };
@@ -99,7 +99,7 @@ pub fn inline_engine(n: usize, mu: f64) -> Generated {
         r#"<joint name="crank_joint" type="continuous"><parent link="block"/><child link="crankshaft"/><axis xyz="0 0 1"/>"#
     );
     friction(&mut u);
-    u.push_str("</joint>");
+    u.push_str("</joint>\n");
     let mut loads = Vec::new();
     for i in 0..n {
         let theta = std::f64::consts::TAU * i as f64 / n as f64;
@@ -111,7 +111,7 @@ pub fn inline_engine(n: usize, mu: f64) -> Generated {
         inertial(&mut u, 3.36, [l / 2.0, 0.0, 0.0], 0.048);
         let _ = write!(u, r#"</link><link name="piston{i}">"#);
         inertial(&mut u, 2.72, [0.0, 0.0, 0.0], 0.005);
-        u.push_str("</link>");
+        u.push_str("</link>\n");
         let _ = write!(
             u,
             r#"<joint name="crank_pin{i}" type="continuous"><parent link="crankshaft"/><child link="rod{i}"/><origin xyz="{px} {py} {z}" rpy="0 0 {beta}"/><axis xyz="0 0 1"/>"#
@@ -127,7 +127,7 @@ pub fn inline_engine(n: usize, mu: f64) -> Generated {
             r#"</joint><tribo:loop_joint name="piston_pin{i}" type="revolute"><parent link="rod{i}"/><child link="piston{i}"/><origin xyz="{l} 0 0"/><axis xyz="0 0 1"/>"#
         );
         friction(&mut u);
-        u.push_str("</tribo:loop_joint>");
+        u.push_str("</tribo:loop_joint>\n");
         loads.push(crate::scenario::Load::Force {
             link: crate::scenario::Named {
                 name: format!("piston{i}"),
@@ -193,7 +193,7 @@ pub fn four_bar_chain(n: usize, mu: f64) -> Generated {
                 r#"</link><joint name="crank_joint" type="continuous"><parent link="ground"/><child link="crank"/><axis xyz="0 0 1"/>"#
             );
             friction(&mut u);
-            u.push_str("</joint>");
+            u.push_str("</joint>\n");
         }
         let input_len = if k == 0 { a } else { c };
         let (theta, phi) = close(k, input_len, input_angle);
@@ -202,7 +202,7 @@ pub fn four_bar_chain(n: usize, mu: f64) -> Generated {
         inertial(&mut u, 0.55, [b / 2.0, 0.0, 0.0], 0.55 * b * b / 12.0);
         let _ = write!(u, r#"</link><link name="rocker{k}">"#);
         inertial(&mut u, 0.39, [c / 2.0, 0.0, 0.0], 0.39 * c * c / 12.0);
-        u.push_str("</link>");
+        u.push_str("</link>\n");
         // The coupler hangs off the input link's tip; for k > 0 the input is a rocker, whose own
         // frame is turned by φ, so the coupler's angle relative to it is θ − φ.
         let rel = theta - input_angle;
@@ -223,7 +223,7 @@ pub fn four_bar_chain(n: usize, mu: f64) -> Generated {
             r#"</joint><tribo:loop_joint name="rocker_pin{k}" type="revolute"><parent link="coupler{k}"/><child link="rocker{k}"/><origin xyz="{b} 0 0"/><tribo:child_origin xyz="{c} 0 0"/><axis xyz="0 0 1"/>"#
         );
         friction(&mut u);
-        u.push_str("</tribo:loop_joint>");
+        u.push_str("</tribo:loop_joint>\n");
         input_angle = next_input;
     }
     u.push_str("</robot>");

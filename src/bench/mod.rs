@@ -5,7 +5,11 @@
 //! analysed repeatedly; the time per sample is the median over repetitions of the analysis time
 //! divided by the number of samples.
 
+pub mod accuracy;
 pub mod generate;
+pub mod paper;
+pub mod scaling;
+pub mod targets;
 pub mod timing;
 
 pub use timing::{time_analysis, Timing};

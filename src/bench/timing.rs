@@ -18,17 +18,22 @@ pub struct Timing {
 }
 
 /// Analyses `scene` repeatedly for at least `min_seconds` (and at least 3 runs) and reports the
-/// median time per sample. The report's construction is included, its output is not.
+/// median time per sample: the samples solved one after the other in a fresh workspace, as
+/// `tribo analyse` does, timed around the whole loop (the report rows are not built).
 pub fn time_analysis(scene: &Scene, opts: &Options, min_seconds: f64) -> Result<Timing> {
     let mut times = Vec::new();
     let started = Instant::now();
     let mut total_iterations = 0;
     let samples = scene.schedule.samples.len().max(1);
     while times.len() < 3 || started.elapsed().as_secs_f64() < min_seconds {
+        let mut analysis = Analysis::new(scene);
         let t = Instant::now();
-        let report = Analysis::new(scene).run(opts)?;
+        let mut iterations = 0;
+        for k in 0..scene.schedule.samples.len() {
+            iterations += analysis.sample(k, opts)?.iterations;
+        }
         times.push(t.elapsed().as_secs_f64() / samples as f64);
-        total_iterations = report.summary.total_iterations;
+        total_iterations = iterations;
         if times.len() >= 100_000 {
             break;
         }

@@ -31,6 +31,46 @@ pub enum Command {
     Schema(SchemaArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(CompletionsArgs),
+    /// Measure speed and accuracy: the paper's Tables 2–3, run time against error, scaling to
+    /// large mechanisms, and the project's performance targets.
+    Bench(BenchArgs),
+}
+
+/// Parts of `tribo bench`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BenchPart {
+    Targets,
+    Paper,
+    Accuracy,
+    Scaling,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The slider-crank to measure; default the shipped robots/slider_crank.urdf (built in).
+    #[arg(long)]
+    pub urdf: Option<PathBuf>,
+    /// Its scenario; default the shipped robots/slider_crank.json (built in).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Which parts to run (default all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub only: Vec<BenchPart>,
+    /// Shorter timings (0.02 s a measurement instead of 0.2 s) and sizes up to 100 only.
+    #[arg(long)]
+    pub quick: bool,
+    /// Sizes of the generated mechanisms for the scaling part.
+    #[arg(long, value_delimiter = ',', default_value = "1,10,100,1000")]
+    pub sizes: Vec<usize>,
+    /// Output format; default `table` on a terminal, `json` otherwise.
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Write the results to FILE instead of standard output.
+    #[arg(long, short, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Write an SVG: error against time per method, and time per sample against size.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -7,6 +7,7 @@
 
 mod analyse;
 mod args;
+mod bench;
 mod check;
 mod compare;
 mod completions;
@@ -39,6 +40,7 @@ pub fn main() -> i32 {
         args::Command::Sweep(s) => sweep::run(&s),
         args::Command::Schema(s) => schema::run(&s).map(|()| 0),
         args::Command::Completions(c) => completions::run(&c).map(|()| 0),
+        args::Command::Bench(b) => bench::run(&b).map(|()| 0),
     };
     match result {
         Ok(code) => code,

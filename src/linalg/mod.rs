@@ -12,7 +12,7 @@ use crate::constraints::Jacobian;
 use nalgebra::DVector;
 
 /// Size above which the sparse LU is used.
-pub const DENSE_MAX: usize = 90;
+pub const DENSE_MAX: usize = 40;
 
 /// A factorisation of a square matrix, dense or sparse.
 #[derive(Debug, Clone)]

@@ -1,0 +1,113 @@
+//! The performance targets of the project (issue 4), measured in one run: each with what was
+//! measured, the target, and whether it is met.
+
+use super::generate::inline_engine;
+use super::paper::{with_friction, FrictionCase};
+use super::timing::time_analysis;
+use crate::analysis::{Analysis, Options};
+use crate::error::Result;
+use crate::model::Mechanism;
+use crate::scenario::Scenario;
+use crate::scene::{ModelChoice, Scene};
+use serde::Serialize;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Target {
+    pub name: String,
+    pub measured: f64,
+    /// The bound; `at_most` says which side is good.
+    pub target: f64,
+    pub at_most: bool,
+    pub met: bool,
+    pub unit: String,
+}
+
+fn target(name: &str, measured: f64, bound: f64, unit: &str) -> Target {
+    Target {
+        name: name.into(),
+        measured,
+        target: bound,
+        at_most: true,
+        met: measured <= bound,
+        unit: unit.into(),
+    }
+}
+
+/// Measures the targets on the shipped slider-crank (`mech`, `scenario`) and the generated engine
+/// (`engine_sizes` = (small, large), normally (10, 1000)).
+pub fn measure(
+    mech: &Mechanism,
+    scenario: &Scenario,
+    engine_sizes: (usize, usize),
+    min_seconds: f64,
+) -> Result<Vec<Target>> {
+    let mut out = Vec::new();
+    let opts = Options::default();
+    let scene = Scene::new(
+        with_friction(mech, FrictionCase::Both, 0.3),
+        scenario,
+        ModelChoice::Auto,
+    )?;
+    let t = time_analysis(&scene, &opts, min_seconds)?;
+    out.push(target(
+        "newton iterations per sample, slider-crank, mu 0.3, relative 1e-10",
+        t.total_iterations as f64 / t.samples as f64,
+        1.5,
+        "iterations",
+    ));
+    let mut counts = Vec::new();
+    for k in 1..=10 {
+        let s = Scene::new(
+            with_friction(mech, FrictionCase::Both, 0.05 * k as f64),
+            scenario,
+            ModelChoice::Auto,
+        )?;
+        counts.push(Analysis::new(&s).run(&opts)?.summary.total_iterations as f64);
+    }
+    let (lo, hi) = counts
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &c| (a.min(c), b.max(c)));
+    out.push(target(
+        "newton iterations max/min over mu 0.05 ... 0.5",
+        hi / lo.max(1.0),
+        1.25,
+        "ratio",
+    ));
+    out.push(target(
+        "per-sample solve, slider-crank with friction, kinematics included",
+        t.seconds_per_sample * 1e6,
+        2.0,
+        "µs",
+    ));
+    let small = time_analysis(
+        &inline_engine(engine_sizes.0, 0.1).scene()?,
+        &opts,
+        min_seconds,
+    )?;
+    let large = time_analysis(
+        &inline_engine(engine_sizes.1, 0.1).scene()?,
+        &opts,
+        min_seconds,
+    )?;
+    out.push(target(
+        &format!(
+            "inline engine t(N = {}) / t(N = {}) per sample",
+            engine_sizes.1, engine_sizes.0
+        ),
+        large.seconds_per_sample / small.seconds_per_sample,
+        120.0,
+        "ratio",
+    ));
+    // The report's own clock against the repeated measurement (a ratio near 1 within noise).
+    let report = Analysis::new(&scene).run(&opts)?;
+    let ratio = report.summary.solve_seconds / (t.seconds_per_sample * t.samples as f64);
+    out.push(Target {
+        name: "summary.solve_seconds / median measured time".into(),
+        measured: ratio,
+        target: 1.5,
+        at_most: true,
+        met: (1.0 / 1.5..=1.5).contains(&ratio),
+        unit: "ratio".into(),
+    });
+    Ok(out)
+}
