@@ -56,6 +56,23 @@ pub struct SampleResult {
     pub relative_velocity: Vec<f64>,
     /// Drive efforts of the same motion without any friction (for comparison and plots).
     pub frictionless_efforts: Vec<f64>,
+    /// For joints at rest (sign(0) = 0): the range [min, max] of friction the sample admits.
+    pub friction_range: Vec<Option<[f64; 2]>>,
+}
+
+/// The equations of one sample, as [`Analysis::equations`] builds them.
+struct Equations {
+    /// Qᵉ + Q* − M v̇ with the load-independent friction.
+    b: DVector<f64>,
+    /// The same without any friction.
+    b_frictionless: DVector<f64>,
+    /// One term per joint with load-dependent friction and a non-zero relative velocity.
+    terms: Vec<FrictionTerm>,
+    /// Joints with load-dependent friction at rest (sign(0) = 0): their terms with the unsigned
+    /// direction, for the range of friction the sample admits.
+    resting: Vec<FrictionTerm>,
+    relative_velocity: Vec<f64>,
+    signs: Vec<f64>,
 }
 
 /// Per-scene workspace.
@@ -220,7 +237,14 @@ impl<'s> Analysis<'s> {
         self.kin.solve_rates(model, &self.targets);
         let time = self.scene.schedule.samples[k].time;
         let mut flags = Vec::new();
-        let (b, b_frictionless, terms, relative_velocity, signs) = self.equations(k, &mut flags);
+        let Equations {
+            b,
+            b_frictionless,
+            terms,
+            resting,
+            relative_velocity,
+            signs,
+        } = self.equations(k, &mut flags);
         // With redundant constraints the unknowns are μ with λ = Qμ (see `kinematics::Reduction`).
         let jac = match &self.kin.reduction {
             None => &self.kin.eval.jac,
@@ -284,6 +308,37 @@ impl<'s> Analysis<'s> {
             let j = term.joint;
             friction[j] += signs[j] * (term.magnitude(lambda.as_slice()) - term.constant);
         }
+        // At a reversal (sign(0) = 0) Coulomb's law allows any friction up to its magnitude: the
+        // range is bounded by the solutions with the friction of that joint fully on either side.
+        let mut friction_range = vec![None; self.scene.mechanism.joints.len()];
+        for rest in &resting {
+            let mut bounds = Vec::new();
+            for side in [1.0, -1.0] {
+                let mut term = rest.clone();
+                for e in &mut term.geometry.dir {
+                    e.1 *= side;
+                }
+                let mut with = problem.clone();
+                with.terms.push(term.clone());
+                let mut l = lambda.clone();
+                if solve::solve(
+                    &with,
+                    Method::Newton,
+                    opts.criterion,
+                    true,
+                    &mut self.kin.lu,
+                    &mut self.solver,
+                    &mut l,
+                )
+                .is_ok()
+                {
+                    bounds.push(side * term.magnitude(l.as_slice()));
+                }
+            }
+            if let [a, b] = bounds[..] {
+                friction_range[rest.joint] = Some([a.min(b), a.max(b)]);
+            }
+        }
         self.history.push((time, &lambda - &frictionless));
         if self.history.len() > HISTORY {
             self.history.remove(0);
@@ -305,6 +360,7 @@ impl<'s> Analysis<'s> {
             friction,
             relative_velocity,
             frictionless_efforts,
+            friction_range,
         })
     }
 
@@ -348,17 +404,7 @@ impl<'s> Analysis<'s> {
     /// The equations of the current sample: b, and one term per joint with load-dependent
     /// friction. Also every joint's relative velocity and friction sign.
     #[allow(clippy::type_complexity)]
-    fn equations(
-        &self,
-        k: usize,
-        flags: &mut Vec<String>,
-    ) -> (
-        DVector<f64>,
-        DVector<f64>,
-        Vec<FrictionTerm>,
-        Vec<f64>,
-        Vec<f64>,
-    ) {
+    fn equations(&self, k: usize, flags: &mut Vec<String>) -> Equations {
         let scene = self.scene;
         let model = self.model();
         let (q, v, vdot) = (
@@ -419,7 +465,7 @@ impl<'s> Analysis<'s> {
         }
         let b_frictionless = b.clone();
         let (omega_scale, v_scale) = velocity_scales(model, q, v);
-        let mut terms = Vec::new();
+        let (mut terms, mut resting) = (Vec::new(), Vec::new());
         let nj = scene.mechanism.joints.len();
         let (mut rel, mut signs) = (vec![0.0; nj], vec![0.0; nj]);
         let mut unit = FrictionGeometry::default();
@@ -457,20 +503,35 @@ impl<'s> Analysis<'s> {
             for &(i, d) in &unit.dir {
                 b[i] += constant * d;
             }
-            if let (Some(law), true) = (f.law, s != 0.0) {
+            if let Some(law) = f.law {
                 let mut geometry = unit.clone();
                 for e in &mut geometry.dir {
                     e.1 *= s;
                 }
-                terms.push(FrictionTerm {
+                let term = FrictionTerm {
                     joint: j,
                     geometry,
                     law,
                     constant: f.constant,
-                });
+                };
+                if s != 0.0 {
+                    terms.push(term);
+                } else if at_rest {
+                    resting.push(FrictionTerm {
+                        geometry: unit.clone(),
+                        ..term
+                    });
+                }
             }
         }
-        (b, b_frictionless, terms, rel, signs)
+        Equations {
+            b,
+            b_frictionless,
+            terms,
+            resting,
+            relative_velocity: rel,
+            signs,
+        }
     }
 
     /// Analyses every sample into a report.
@@ -529,6 +590,7 @@ impl<'s> Analysis<'s> {
                         moment: moment.into(),
                         friction: r.friction[j],
                         relative_velocity: r.relative_velocity[j],
+                        friction_range: r.friction_range[j],
                     },
                 )
             })

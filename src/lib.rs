@@ -12,6 +12,7 @@ pub mod analysis;
 pub mod bench;
 pub mod cli;
 pub mod constraints;
+pub mod critical;
 pub mod error;
 pub mod friction;
 pub mod kinematics;

@@ -125,6 +125,11 @@ pub struct JointResult {
     pub friction: f64,
     /// Child relative to parent about/along the axis (rad/s or m/s).
     pub relative_velocity: f64,
+    /// Extension, only at a sample where the joint is at rest with load-dependent friction
+    /// (flag `zero_relative_velocity`): the range [min, max] of friction Coulomb's law admits
+    /// there, from the solutions with that friction fully on either side (`friction` is 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_range: Option<[f64; 2]>,
 }
 
 /// A moving link's centre-of-mass motion, world frame (extension `--link-states`).
