@@ -11,7 +11,7 @@ use crate::kinematics::{AssemblyFailure, DriveTargets, Kinematics};
 use crate::model::JointKind;
 use crate::report::{JointResult, LinkState, Report, Step, Summary};
 use crate::scenario::TableAxis;
-use crate::scene::{AppliedLoad, ForceKind, Scene};
+use crate::scene::{AppliedLoad, ForceKind, Scene, Warning};
 use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem};
 use nalgebra::DVector;
 use std::time::Instant;
@@ -82,6 +82,8 @@ pub struct Analysis<'s> {
     solver: solve::Workspace,
     /// (time, friction part of λ) of the last samples.
     history: Vec<(f64, DVector<f64>)>,
+    /// The last sample solved, whose state `kin` holds (None before the first).
+    last_solved: Option<usize>,
     targets: DriveTargets,
     moment_rows: Vec<bool>,
     /// The method of the last sample solved (for messages).
@@ -96,6 +98,7 @@ impl<'s> Analysis<'s> {
             kin: Kinematics::new(model),
             solver: solve::Workspace::new(model.nv()),
             history: Vec::new(),
+            last_solved: None,
             targets: DriveTargets::default(),
             moment_rows: (0..model.nv())
                 .map(|i| model.velocity_is_angular(i))
@@ -142,7 +145,7 @@ impl<'s> Analysis<'s> {
     /// sample, a Taylor prediction from the previous one after that; long moves in small steps.
     fn position(&mut self, k: usize) -> Result<()> {
         let model = self.model();
-        let from: Vec<f64> = if k == 0 {
+        let from: Vec<f64> = if self.last_solved.is_none() {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
             let q0 = model.q0();
             let zero = vec![0.0; model.nv()];
@@ -166,9 +169,11 @@ impl<'s> Analysis<'s> {
                 .map_err(|f| self.no_assembly(k, f, true))?;
             here
         } else {
-            let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[k - 1].time;
+            // From the last sample that was solved (the previous one, unless it was skipped).
+            let last = self.last_solved.expect("checked above");
+            let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
             self.kin.predict(model, dt);
-            self.scene.schedule.samples[k - 1].position.clone()
+            self.scene.schedule.samples[last].position.clone()
         };
         self.set_targets(k);
         let to = self.targets.position.clone();
@@ -229,8 +234,28 @@ impl<'s> Analysis<'s> {
         }
     }
 
-    /// Solves sample `k`.
+    /// Solves sample `k`. After a failure the workspace returns to the last solved sample, so that
+    /// [`Self::run_skipping`] can go on with the next one.
     pub fn sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
+        let saved = (
+            self.kin.q.clone(),
+            self.kin.v.clone(),
+            self.kin.vdot.clone(),
+        );
+        match self.solve_sample(k, opts) {
+            Ok(r) => {
+                self.last_solved = Some(k);
+                Ok(r)
+            }
+            Err(e) => {
+                (self.kin.q, self.kin.v, self.kin.vdot) = saved;
+                self.history.clear();
+                Err(e)
+            }
+        }
+    }
+
+    fn solve_sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
         let model = self.model();
         self.method = opts.method;
         self.position(k)?;
@@ -534,31 +559,65 @@ impl<'s> Analysis<'s> {
         }
     }
 
-    /// Analyses every sample into a report.
-    /// `summary.solve_seconds` is the time spent in [`Self::sample`] (kinematics and dynamics),
-    /// not in building the report rows.
-    pub fn run(mut self, opts: &Options) -> Result<Report> {
-        let mut steps = Vec::with_capacity(self.scene.schedule.samples.len());
-        let mut total = 0;
-        let mut solve_seconds = 0.0;
-        for k in 0..self.scene.schedule.samples.len() {
+    /// Analyses every sample into a report. `summary.solve_seconds` is the time spent in
+    /// [`Self::sample`] (kinematics and dynamics), not in building the report rows. The first
+    /// sample without a solution ends the analysis with its error.
+    pub fn run(self, opts: &Options) -> Result<Report> {
+        self.run_with(opts, false, &mut |_| {})
+            .map(|(report, _)| report)
+    }
+
+    /// Like [`Self::run`], leaving out the samples without a solution: each becomes a warning
+    /// (`no_solution`, with the sample and the reason) and is returned with its error, so that the
+    /// caller can still fail (exit 3) after writing the report. Bad input still fails at once.
+    pub fn run_skipping(self, opts: &Options) -> Result<(Report, Vec<Error>)> {
+        self.run_with(opts, true, &mut |_| {})
+    }
+
+    /// The loop behind [`Self::run`] and [`Self::run_skipping`], calling `on_sample` after each
+    /// sample (a progress bar).
+    pub fn run_with(
+        mut self,
+        opts: &Options,
+        skip_failed: bool,
+        on_sample: &mut dyn FnMut(usize),
+    ) -> Result<(Report, Vec<Error>)> {
+        let n = self.scene.schedule.samples.len();
+        let mut steps = Vec::with_capacity(n);
+        let (mut total, mut solve_seconds) = (0, 0.0);
+        let (mut failures, mut warnings) = (Vec::new(), self.scene.warnings.clone());
+        for k in 0..n {
             let started = Instant::now();
-            let r = self.sample(k, opts)?;
+            let result = self.sample(k, opts);
             solve_seconds += started.elapsed().as_secs_f64();
-            total += r.iterations;
-            steps.push(self.step(k, &r, opts));
+            match result {
+                Ok(r) => {
+                    total += r.iterations;
+                    steps.push(self.step(k, &r, opts));
+                }
+                Err(e @ Error::NoSolution { .. }) if skip_failed => {
+                    warnings.push(Warning {
+                        code: "no_solution".into(),
+                        message: e.to_string(),
+                    });
+                    failures.push(e);
+                }
+                Err(e) => return Err(e),
+            }
+            on_sample(k);
         }
-        Ok(Report {
+        let report = Report {
             model: self.model().name().into(),
             method: opts.method.name().into(),
             steps,
             summary: Summary {
-                samples: self.scene.schedule.samples.len(),
+                samples: n,
                 total_iterations: total,
                 solve_seconds,
-                warnings: self.scene.warnings.clone(),
+                warnings,
             },
-        })
+        };
+        Ok((report, failures))
     }
 
     /// The report row of sample `k`.

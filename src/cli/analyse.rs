@@ -6,12 +6,11 @@ use crate::analysis::{Analysis, Options};
 use crate::error::{Error, Result};
 use crate::model::JointKind;
 use crate::report::plot::{report_svg, Abscissa, PlotSpec};
-use crate::report::{write_csv, write_table, Report, Summary};
+use crate::report::{write_csv, write_table, Report};
 use crate::scenario::Drive;
 use crate::scene::{ModelChoice, Scene};
 use crate::solve::{Criterion, Method};
 use std::io::IsTerminal;
-use std::time::Instant;
 
 pub fn model_choice(m: ModelArg) -> ModelChoice {
     match m {
@@ -73,7 +72,7 @@ pub fn run(a: &AnalyseArgs) -> Result<i32> {
         criterion: Criterion::Relative(a.tol),
         link_states: a.link_states,
     };
-    let report = analyse(&scene, &opts)?;
+    let (report, failures) = analyse(&scene, &opts, a.skip_failed)?;
     let kinds: Vec<(String, bool)> = scene
         .mechanism
         .joints
@@ -133,39 +132,21 @@ pub fn run(a: &AnalyseArgs) -> Result<i32> {
             exceeded += 1;
         }
     }
+    if let Some(first) = failures.into_iter().next() {
+        // The report holds the solved samples; the exit code still says some had no solution.
+        return Err(first);
+    }
     Ok(if exceeded > 0 { 1 } else { 0 })
 }
 
-/// The analysis, with a progress bar when standard error is a terminal.
-///
-/// The bar needs a hook per sample, which [`Analysis::run`] does not offer; on a terminal the same
-/// loop is run here over [`Analysis::sample`] and [`Analysis::step`].
-fn analyse(scene: &Scene, opts: &Options) -> Result<Report> {
-    let n = scene.schedule.samples.len();
-    let Some(progress) = Progress::new(n, "samples") else {
-        return Analysis::new(scene).run(opts);
+/// The analysis, with a progress bar when standard error is a terminal; with `skip_failed` the
+/// samples without a solution are left out (and returned).
+fn analyse(scene: &Scene, opts: &Options, skip_failed: bool) -> Result<(Report, Vec<Error>)> {
+    let progress = Progress::new(scene.schedule.samples.len(), "samples");
+    let mut tick = |_k: usize| {
+        if let Some(p) = &progress {
+            p.inc();
+        }
     };
-    let started = Instant::now();
-    let mut analysis = Analysis::new(scene);
-    let mut steps = Vec::with_capacity(n);
-    let mut total = 0;
-    for k in 0..n {
-        let r = analysis.sample(k, opts)?;
-        total += r.iterations;
-        steps.push(analysis.step(k, &r, opts));
-        progress.inc();
-    }
-    let solve_seconds = started.elapsed().as_secs_f64();
-    drop(progress);
-    Ok(Report {
-        model: scene.model.name().into(),
-        method: opts.method.name().into(),
-        steps,
-        summary: Summary {
-            samples: n,
-            total_iterations: total,
-            solve_seconds,
-            warnings: scene.warnings.clone(),
-        },
-    })
+    Analysis::new(scene).run_with(opts, skip_failed, &mut tick)
 }

@@ -140,6 +140,11 @@ pub struct AnalyseArgs {
     /// Add every moving link's centre-of-mass motion to each step of the JSON report.
     #[arg(long)]
     pub link_states: bool,
+    /// Leave out the samples without a solution (a singular position, self-locking) instead of
+    /// stopping at the first: the report holds the others, a `no_solution` warning names each one,
+    /// and the exit code is still 3.
+    #[arg(long)]
+    pub skip_failed: bool,
     /// Also draw an SVG: drive effort with the frictionless effort, reaction force magnitude and
     /// friction power loss per joint.
     #[arg(long, value_name = "FILE.svg")]

@@ -1,0 +1,84 @@
+//! A mechanism that passes through a singular position: a parallelogram four-bar driven through
+//! its flat (change-point) configuration. That sample has no unique solution and is reported as
+//! such; with `run_skipping` the others are still solved, and correctly: in a parallelogram the
+//! coupler keeps its orientation and the rocker turns with the crank.
+
+use std::path::Path;
+use tribo::analysis::{Analysis, Options};
+use tribo::scene::{ModelChoice, Scene};
+
+const PARALLELOGRAM: &str = r#"<robot name="parallelogram" xmlns:tribo="urn:tribo:urdf:1">
+  <link name="ground"/>
+  <link name="crank"><inertial><origin xyz="0.05 0 0"/><mass value="0.2"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="2e-4" iyz="0" izz="2e-4"/></inertial></link>
+  <link name="coupler"><inertial><origin xyz="0.15 0 0"/><mass value="0.5"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="4e-3" iyz="0" izz="4e-3"/></inertial></link>
+  <link name="rocker"><inertial><origin xyz="0.05 0 0"/><mass value="0.2"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="2e-4" iyz="0" izz="2e-4"/></inertial></link>
+  <joint name="crank_joint" type="continuous"><parent link="ground"/><child link="crank"/><origin rpy="0 0 1.5707963267948966"/><axis xyz="0 0 1"/>
+    <tribo:friction mu="0.1" pin_radius="0.01"/></joint>
+  <joint name="coupler_joint" type="continuous"><parent link="crank"/><child link="coupler"/><origin xyz="0.1 0 0" rpy="0 0 -1.5707963267948966"/><axis xyz="0 0 1"/>
+    <tribo:friction mu="0.1" pin_radius="0.01"/></joint>
+  <joint name="rocker_joint" type="continuous"><parent link="ground"/><child link="rocker"/><origin xyz="0.3 0 0" rpy="0 0 1.5707963267948966"/><axis xyz="0 0 1"/>
+    <tribo:friction mu="0.1" pin_radius="0.01"/></joint>
+  <tribo:loop_joint name="rocker_pin" type="revolute"><parent link="coupler"/><child link="rocker"/><origin xyz="0.3 0 0"/><tribo:child_origin xyz="0.1 0 0"/><axis xyz="0 0 1"/>
+    <tribo:friction mu="0.1" pin_radius="0.01"/></tribo:loop_joint>
+</robot>"#;
+
+fn scene() -> Scene {
+    let mech = tribo::urdf::parse_urdf(PARALLELOGRAM, Path::new("parallelogram.urdf")).unwrap();
+    // Crank from 60° to 120° of joint angle in 5° steps: at 90° all links are on one line.
+    let text = r#"{"gravity": [0, -9.80665, 0], "drive": {"joint": "crank_joint", "speed": "60rpm", "start": "60deg", "step": "5deg", "steps": 13},
+                   "loads": [{"link": "rocker", "force": [0, -20, 0], "point": [0.1, 0, 0]}]}"#;
+    let scenario =
+        tribo::scenario::read::parse_scenario(text, Path::new("parallelogram.json")).unwrap();
+    Scene::new(mech, &scenario, ModelChoice::Auto).unwrap()
+}
+
+#[test]
+fn the_flat_position_has_no_solution_and_stops_a_plain_run() {
+    let s = scene();
+    let err = Analysis::new(&s).run(&Options::default()).unwrap_err();
+    assert_eq!(err.exit_code(), 3);
+    let msg = err.to_string();
+    assert!(
+        msg.contains("sample 6") && msg.contains("singular"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_other_samples_are_solved_and_right() {
+    let s = scene();
+    let (report, failures) = Analysis::new(&s)
+        .run_skipping(&Options {
+            link_states: true,
+            ..Default::default()
+        })
+        .unwrap();
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    assert!(report
+        .summary
+        .warnings
+        .iter()
+        .any(|w| w.code == "no_solution" && w.message.contains("sample 6")));
+    let indices: Vec<usize> = report.steps.iter().map(|s| s.index).collect();
+    assert_eq!(indices, (0..13).filter(|&k| k != 6).collect::<Vec<_>>());
+    let omega = 2.0 * std::f64::consts::PI; // 60 rpm
+    for step in &report.steps {
+        let links = step.links.as_ref().unwrap();
+        let w = |name: &str| links.get(name).unwrap().angular_velocity[2];
+        assert!(
+            w("coupler").abs() < 1e-9 * omega,
+            "step {}: coupler turns at {}",
+            step.index,
+            w("coupler")
+        );
+        assert!(
+            (w("rocker") - omega).abs() < 1e-9 * omega,
+            "step {}: rocker at {}",
+            step.index,
+            w("rocker")
+        );
+        assert!(step.drive_efforts.0[0].1.is_finite());
+    }
+    // Samples next to the flat position are flagged as near-singular, or at least solved.
+    assert!(report.steps.iter().all(|s| s.residual <= 1e-10));
+}
