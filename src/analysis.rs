@@ -145,7 +145,12 @@ impl<'s> Analysis<'s> {
     /// sample, a Taylor prediction from the previous one after that; long moves in small steps.
     fn position(&mut self, k: usize) -> Result<()> {
         let model = self.model();
-        let from: Vec<f64> = if self.last_solved.is_none() {
+        let from: Vec<f64> = if let Some(last) = self.last_solved {
+            // From the last sample that was solved (the previous one, unless it was skipped).
+            let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
+            self.kin.predict(model, dt);
+            self.scene.schedule.samples[last].position.clone()
+        } else {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
             let q0 = model.q0();
             let zero = vec![0.0; model.nv()];
@@ -168,12 +173,6 @@ impl<'s> Analysis<'s> {
                 .solve_position(model, &reference)
                 .map_err(|f| self.no_assembly(k, f, true))?;
             here
-        } else {
-            // From the last sample that was solved (the previous one, unless it was skipped).
-            let last = self.last_solved.expect("checked above");
-            let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
-            self.kin.predict(model, dt);
-            self.scene.schedule.samples[last].position.clone()
         };
         self.set_targets(k);
         let to = self.targets.position.clone();
@@ -192,7 +191,8 @@ impl<'s> Analysis<'s> {
                 };
                 m.max((b - a).abs() / unit)
             });
-        let pieces = if k == 0 || span > 1.0 {
+        let first = self.last_solved.is_none();
+        let pieces = if first || span > 1.0 {
             span.ceil().max(1.0) as usize
         } else {
             1

@@ -265,11 +265,23 @@ fn assert_report_structure(report: &Value, method: &str, joints: &[String], samp
         num(&step["drive_efforts"]["crank_joint"]);
         assert_eq!(keys(&step["joints"]), joint_set, "step {i}: every joint");
         for (name, j) in step["joints"].as_object().unwrap() {
-            assert_eq!(
-                keys(j),
-                set(&["force", "moment", "friction", "relative_velocity"]),
-                "step {i}, joint {name}"
-            );
+            // The contract's keys, plus the extension `friction_range` exactly where the joint is
+            // flagged at rest.
+            let at_rest = step["flags"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|f| f.as_str() == Some(&format!("zero_relative_velocity:{name}")));
+            let mut expected = vec!["force", "moment", "friction", "relative_velocity"];
+            if at_rest {
+                expected.push("friction_range");
+                let r = j["friction_range"].as_array().unwrap();
+                assert!(
+                    r.len() == 2 && num(&r[0]) <= num(&r[1]),
+                    "step {i}, joint {name}"
+                );
+            }
+            assert_eq!(keys(j), set(&expected), "step {i}, joint {name}");
             let f = vec3(&j["force"]);
             let m = vec3(&j["moment"]);
             // Planar in the world xy plane: forces in the plane, moments about z.
