@@ -1032,29 +1032,31 @@ fn under_driven_mechanism() {
 }
 
 #[test]
-fn spatial_mechanism_is_refused_clearly() {
-    // `check` describes it; `analyse` refuses it.
+fn spatial_mechanism_must_be_fully_driven() {
+    // `check` describes it as spatial; `analyse` with one drive for its two freedoms is refused
+    // with the count (the spatial model exists: the contract's drive rule applies).
     let out = ok(["check", "spatial.urdf"]).stdout;
     assert!(out.contains("spatial") && out.contains("j_roll"), "{out}");
     fails(
         ["analyse", "spatial.urdf", "--drive", "j_yaw=60rpm"],
         2,
-        "spatial.urdf:24:3: ",
-        &["not planar", "j_roll", "spatial model is not available"],
-    );
-    fails(
-        [
-            "analyse".to_string(),
-            slider_crank(),
-            "--scenario".into(),
-            slider_crank_scenario(),
-            "--model".into(),
-            "spatial".into(),
-        ],
-        2,
         "error: ",
-        &["spatial model is not available"],
+        &["2 degrees of freedom", "j_yaw"],
     );
+    // The planar slider-crank analysed with the spatial model: redundant, and said so.
+    let run = ok([
+        "analyse".to_string(),
+        slider_crank(),
+        "--scenario".into(),
+        slider_crank_scenario(),
+        "--model".into(),
+        "spatial".into(),
+        "--format".into(),
+        "json".into(),
+    ]);
+    let report: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(report["model"], "spatial");
+    assert!(report["summary"]["warnings"].as_array().unwrap().iter().any(|w| w["code"] == "redundant_constraints"));
 }
 
 #[test]
