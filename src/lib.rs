@@ -15,6 +15,7 @@ pub mod constraints;
 pub mod critical;
 pub mod error;
 pub mod friction;
+pub mod geometry;
 pub mod kinematics;
 pub mod linalg;
 pub mod model;

@@ -1056,7 +1056,11 @@ fn spatial_mechanism_must_be_fully_driven() {
     ]);
     let report: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     assert_eq!(report["model"], "spatial");
-    assert!(report["summary"]["warnings"].as_array().unwrap().iter().any(|w| w["code"] == "redundant_constraints"));
+    assert!(report["summary"]["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w["code"] == "redundant_constraints"));
 }
 
 #[test]
@@ -1138,7 +1142,7 @@ fn slider_crank_with(flags: &[&str]) -> Vec<String> {
 #[test]
 fn bad_scenario_flags() {
     let cases: &[(&[&str], &[&str])] = &[
-        (&["--steps", "0"], &["--steps", "at least 1"]),
+        (&["--steps", "0"], &["--steps", "between 1 and"]),
         (&["--step=-5deg"], &["--step", "sign"]),
         (&["--gravity", "1,2"], &["--gravity", "three"]),
         (&["--gravity", "1,x,2"], &["--gravity", "three"]),

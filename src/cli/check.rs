@@ -2,7 +2,10 @@
 
 use super::args::CheckArgs;
 use crate::constraints::planar::detect_plane;
+use crate::constraints::spatial::{redundancy, Redundancy, SpatialModel};
+use crate::constraints::Model;
 use crate::error::Result;
+use crate::geometry::GeometryOptions;
 use crate::model::{JointKind, Mechanism, ValueSource};
 use crate::scene::{count_dof, ModelChoice, Scene};
 use std::fmt::Write;
@@ -34,6 +37,55 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     Ok(())
 }
 
+/// The flat-guide law of a prismatic joint with a contact normal from geometry.
+fn guide_law(f: &crate::model::FrictionSpec) -> String {
+    match &f.reaction_arm {
+        Some(a) => format!(
+            "force = {}·max(|N|, 2|M|/{}) (flat guide: N along the contact normal, M about axis × normal)",
+            f.mu, a.value
+        ),
+        None => format!("force = {}·|N| (flat guide: N along the contact normal)", f.mu),
+    }
+}
+
+/// The friction law of the spatial model for a joint, with its numbers.
+fn spatial_law(kind: JointKind, f: &crate::model::FrictionSpec) -> String {
+    match kind {
+        JointKind::Revolute | JointKind::Continuous => {
+            let bend = f.bending_arm.map_or(String::new(), |b| format!(" + 2·|M_bend|/{b}"));
+            let thrust = if f.thrust_radius > 0.0 {
+                format!(" + {:.6}·|F_axial|", f.mu * f.thrust_radius)
+            } else {
+                String::new()
+            };
+            let what = if f.bending_arm.is_some() {
+                "radial force and bending moment ⊥ the axis"
+            } else {
+                "radial force ⊥ the axis"
+            };
+            format!(
+                "torque = {:.6}·(|F_radial|{bend}){thrust} ({what})",
+                f.circle_arm()
+            )
+        }
+        JointKind::Prismatic => match &f.reaction_arm {
+            Some(a) => format!(
+                "force = {}·(|N/2 + K| + |N/2 − K|), K = M × axis / {} (two contact ends; N, M ⊥ the axis; = mu·max(|N|, 2|M|/a) for planar loads)",
+                f.mu, a.value
+            ),
+            None => format!("force = {}·|N| (N: both normal components)", f.mu),
+        },
+        JointKind::Spherical => match f.ball_radius {
+            Some(r) => format!(
+                "torque = {:.6}·|F| opposing the relative angular velocity",
+                f.mu * r
+            ),
+            None => "none (no ball_radius)".into(),
+        },
+        JointKind::Fixed => "none (a fixed joint does not slide)".into(),
+    }
+}
+
 fn source(s: &ValueSource) -> String {
     match s {
         ValueSource::Tag => "tag".into(),
@@ -42,30 +94,137 @@ fn source(s: &ValueSource) -> String {
     }
 }
 
-/// The printed summary.
+/// The printed summary, with the model chosen automatically (planar when the mechanism is).
 pub fn summary(mech: &Mechanism) -> Result<String> {
+    summary_for(mech, ModelChoice::Auto)
+}
+
+/// One line per redundant equation: its joint and what it constrains.
+fn redundant_rows(mech: &Mechanism, model: &dyn Model, spatial: Option<&SpatialModel>) -> String {
+    let r = redundancy(model, &model.q0());
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "redundant equations ({}), each dependent on the ones before it:",
+        r.redundant()
+    );
+    for &row in r.dependent_rows.iter().take(r.redundant()) {
+        let owner = Redundancy::joints_of(model, mech.joints.len(), &[row]);
+        let joint = owner
+            .first()
+            .map_or("(mimic)", |&j| mech.joints[j].name.as_str());
+        let what = match spatial {
+            Some(s) => s.row_label(row).to_string(),
+            None => {
+                let range = owner.first().map(|&j| model.joint_rows(j));
+                let k = range.map_or(0, |rr| row.saturating_sub(rr.start));
+                let kind = if model.row_is_angle(row) {
+                    "angle"
+                } else {
+                    "position"
+                };
+                format!("equation {} ({kind})", k + 1)
+            }
+        };
+        let _ = writeln!(o, "  {joint:<16} {what}");
+    }
+    let joints = Redundancy::joints_of(model, mech.joints.len(), &r.non_unique_rows);
+    let names: Vec<&str> = joints
+        .iter()
+        .map(|&j| mech.joints[j].name.as_str())
+        .collect();
+    let _ = writeln!(
+        o,
+        "reactions not unique (analyse reports the minimum-norm ones, and the friction they feed is not unique either): {}",
+        names.join(", ")
+    );
+    o
+}
+
+/// The printed summary with the model `choice` (`--model`): the model and why, degrees of
+/// freedom, redundant equations, bodies, joints with every friction parameter and its source.
+pub fn summary_for(mech: &Mechanism, choice: ModelChoice) -> Result<String> {
+    summary_with(mech, choice, &GeometryOptions::default())
+}
+
+/// [`summary_for`] with where to find mesh files (`--package-path`): the values derived from
+/// meshes and parry (reaction arms, guide contact normals) are shown with their sources.
+pub fn summary_with(
+    mech: &Mechanism,
+    choice: ModelChoice,
+    geometry: &GeometryOptions,
+) -> Result<String> {
+    let mut mech = mech.clone();
+    let derived = crate::geometry::derive(&mut mech, geometry)?;
+    let mech = &mech;
     let mut o = String::new();
     let _ = writeln!(o, "robot `{}` ({})", mech.name, mech.source.display());
-    let (model, dof) = match detect_plane(mech) {
-        Ok(frame) => {
-            let d = count_dof(&crate::constraints::planar::build(mech, frame, &[]));
-            (
-                format!(
-                    "planar, normal [{:.3}, {:.3}, {:.3}]",
-                    frame.n.x, frame.n.y, frame.n.z
-                ),
-                Some(d),
-            )
-        }
-        Err(why) => (format!("spatial ({}): not available yet", why.reason), None),
+    let plane = detect_plane(mech);
+    let spatial_model = crate::scene::spatial_model(mech, &[], &derived);
+    let (model, free, is_spatial): (String, Box<dyn Model>, bool) = match (&plane, choice) {
+        (Ok(frame), ModelChoice::Auto | ModelChoice::Planar) => (
+            format!(
+                "planar, normal [{:.3}, {:.3}, {:.3}]",
+                frame.n.x, frame.n.y, frame.n.z
+            ),
+            Box::new(crate::constraints::planar::build(mech, *frame, &[])),
+            false,
+        ),
+        (Ok(_), ModelChoice::Spatial) => (
+            "spatial (forced by --model spatial; the mechanism is planar)".to_string(),
+            Box::new(spatial_model.clone()),
+            true,
+        ),
+        (Err(why), _) => (
+            format!("spatial ({})", why.reason),
+            Box::new(spatial_model.clone()),
+            true,
+        ),
     };
     let _ = writeln!(o, "model: {model}");
-    if let Some(d) = &dof {
+    if is_spatial {
         let _ = writeln!(
             o,
-            "degrees of freedom: {} ({} coordinates, {} constraint equations, rank {}, {} redundant)",
-            d.dof, d.coordinates, d.equations, d.rank, d.redundant
+            "coordinates: per body its centre of mass and orientation quaternion (7), velocities (ṙ, ω′ in body axes) (6)"
         );
+    }
+    let d = count_dof(free.as_ref());
+    let _ = writeln!(
+        o,
+        "degrees of freedom: {} ({} coordinates, {} constraint equations, rank {}, {} redundant)",
+        d.dof, d.coordinates, d.equations, d.rank, d.redundant
+    );
+    if d.redundant > 0 {
+        o.push_str(&redundant_rows(
+            mech,
+            free.as_ref(),
+            is_spatial.then_some(&spatial_model),
+        ));
+    } else if !is_spatial {
+        // What the spatial model would make of it (`--model spatial`).
+        let s = count_dof(&spatial_model);
+        let _ = write!(
+            o,
+            "with --model spatial: {} coordinates, {} constraint equations, {} redundant",
+            s.coordinates, s.equations, s.redundant
+        );
+        if s.redundant > 0 {
+            let r = redundancy(&spatial_model, &spatial_model.q0());
+            let rows: Vec<String> = r
+                .dependent_rows
+                .iter()
+                .take(r.redundant())
+                .map(|&row| {
+                    format!(
+                        "{} {}",
+                        mech.joints[spatial_model.row_joint(row)].name,
+                        spatial_model.row_label(row)
+                    )
+                })
+                .collect();
+            let _ = write!(o, " ({})", rows.join("; "));
+        }
+        let _ = writeln!(o);
     }
     let _ = writeln!(
         o,
@@ -84,12 +243,17 @@ pub fn summary(mech: &Mechanism) -> Result<String> {
         );
     }
     for (title, loops) in [("joints", false), ("loop joints", true)] {
-        let list: Vec<_> = mech.joints.iter().filter(|j| j.is_loop == loops).collect();
+        let list: Vec<_> = mech
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.is_loop == loops)
+            .collect();
         if list.is_empty() {
             continue;
         }
         let _ = writeln!(o, "\n{title} ({}):", list.len());
-        for j in list {
+        for (id, j) in list {
             let a = j.axis;
             let _ = writeln!(
                 o,
@@ -113,6 +277,27 @@ pub fn summary(mech: &Mechanism) -> Result<String> {
                         crate::model::FrictionLaw::Linear => "linear",
                     };
                     let _ = write!(o, ", model {law}, arm r_f {:.6} m", f.circle_arm());
+                    let ignored = if is_spatial {
+                        ""
+                    } else {
+                        ", ignored by the planar model"
+                    };
+                    if f.thrust_radius > 0.0 {
+                        let _ = write!(o, ", thrust_radius {} m (tag{ignored})", f.thrust_radius);
+                    }
+                    if let Some(b) = f.bending_arm {
+                        let _ = write!(o, ", bending_arm {b} m (tag{ignored})");
+                    }
+                }
+                if j.kind == JointKind::Spherical {
+                    match f.ball_radius {
+                        Some(r) => {
+                            let _ = write!(o, ", ball_radius {r} m (tag)");
+                        }
+                        None => {
+                            let _ = write!(o, ", no ball_radius (no load-dependent friction)");
+                        }
+                    }
                 }
                 if j.kind == JointKind::Prismatic {
                     match &f.reaction_arm {
@@ -132,6 +317,25 @@ pub fn summary(mech: &Mechanism) -> Result<String> {
                     let _ = write!(o, ", stiction_velocity {}", f.stiction_velocity);
                 }
                 let _ = writeln!(o);
+                let normal = derived.guide_normals[id].as_ref();
+                if let Some(n) = normal {
+                    let _ = writeln!(
+                        o,
+                        "    contact normal [{:.3}, {:.3}, {:.3}] in the joint frame (geometry: {}){}",
+                        n.normal.x,
+                        n.normal.y,
+                        n.normal.z,
+                        n.source,
+                        if is_spatial { "" } else { ", not used by the planar model" }
+                    );
+                }
+                if is_spatial && f.mu > 0.0 {
+                    let law = match normal {
+                        Some(_) => guide_law(f),
+                        None => spatial_law(j.kind, f),
+                    };
+                    let _ = writeln!(o, "    spatial law: {law}");
+                }
             }
             if j.coulomb > 0.0 || j.damping > 0.0 {
                 let _ = writeln!(

@@ -91,8 +91,11 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
             *step = quantity("step", s)?;
         }
         if let Some(n) = o.steps {
-            if n == 0 {
-                return Err(Error::input("--steps must be at least 1"));
+            if n == 0 || n > crate::scenario::MAX_STEPS {
+                return Err(Error::input(format!(
+                    "--steps must be between 1 and {}",
+                    crate::scenario::MAX_STEPS
+                )));
             }
             *steps = n;
         }

@@ -8,6 +8,7 @@
 
 pub mod jacobian;
 pub mod planar;
+pub mod spatial;
 
 pub use jacobian::{ConstraintEval, Jacobian, SparseVec};
 
@@ -101,6 +102,21 @@ pub trait Model: std::fmt::Debug + Send + Sync {
         eval: &ConstraintEval,
         out: &mut FrictionGeometry,
     );
+    /// The friction geometry of a joint at (q, v), for joints whose friction direction depends on
+    /// the motion: a spherical joint's friction torque opposes the relative angular velocity, so
+    /// the spatial model needs `v` here. The default ignores `v` and calls
+    /// [`Model::friction_geometry`]; callers that have the velocities should call this one.
+    fn friction_geometry_at(
+        &self,
+        joint: JointId,
+        law: &LoadLaw,
+        q: &[f64],
+        _v: &[f64],
+        eval: &ConstraintEval,
+        out: &mut FrictionGeometry,
+    ) {
+        self.friction_geometry(joint, law, q, eval, out)
+    }
     /// Gravity and the inertia terms: out = Qᵉ(gravity) + Q* − M·v̇ (length nv).
     fn inertia_and_gravity(
         &self,

@@ -9,16 +9,61 @@
 pub enum LoadLaw {
     /// A journal bearing in the plane: y = (Fx, Fy), h = r_f·‖y‖ with r_f the friction-circle (or
     /// linear) arm (eq. 11).
-    Journal { arm: f64 },
+    Journal {
+        /// r_f, m.
+        arm: f64,
+    },
     /// A sliding guide in the plane: y = (N, M), the normal force and the moment at the joint;
     /// h = μ·|N| (eq. 12), or with a contact length a, h = μ·max(|N|, 2|M|/a) (two-end contact).
-    Guide { mu: f64, reaction_arm: Option<f64> },
+    Guide {
+        /// μ.
+        mu: f64,
+        /// The contact length a along the axis, if any.
+        reaction_arm: Option<f64>,
+    },
+    /// A journal bearing in space (spatial revolute joint): y = (F_r1, F_r2, F_a, M_b1, M_b2), the
+    /// radial force (two components ⊥ the axis), the axial force and the bending moment (two
+    /// components ⊥ the axis) at the joint point;
+    /// h = arm·(‖F_r‖ + 2‖M_b‖/b) + thrust_arm·|F_a| (contract §1.1: a bending moment loads the
+    /// bearing's two ends, adding the radial load 2‖M_b‖/b; without `bending_arm` it adds nothing).
+    Bearing {
+        /// Friction-circle (or linear) arm r_f of the radial load.
+        arm: f64,
+        /// μ·R_t: the arm of the axial load (`thrust_radius`).
+        thrust_arm: f64,
+        /// Bearing span b (`bending_arm`).
+        bending_arm: Option<f64>,
+    },
+    /// A sliding guide in space (spatial prismatic joint): y = (N1, N2, M1, M2), the normal force and
+    /// the moment at the joint point, both as components on a basis (u1, u2) ⊥ the axis ê with
+    /// u2 = ê × u1. Without a contact length h = μ·‖N‖. With a contact length a, two contact ends
+    /// at ±a/2 along the axis carry N/2 ± K with K = (M × ê)/a, and h = μ·(‖N/2 + K‖ + ‖N/2 − K‖):
+    /// the sum of the end loads, which is μ·max(‖N‖, 2‖M‖/a) whenever N ∥ M × ê (every planar load,
+    /// so it reduces to [`LoadLaw::Guide`]) and at most μ·(‖N‖ + 2‖M‖/a) otherwise. The torsional
+    /// moment about the axis adds no friction (it depends on a cross-section the tags do not give).
+    Slider {
+        /// μ.
+        mu: f64,
+        /// The contact length a along the axis, if any.
+        reaction_arm: Option<f64>,
+    },
+    /// A ball joint: y = (Fx, Fy, Fz), the reaction force; h = arm·‖F‖ with arm = μ·R_ball, the
+    /// torque opposing the relative angular velocity.
+    Ball {
+        /// μ·R_ball, m.
+        arm: f64,
+    },
 }
 
 impl LoadLaw {
     /// Length of the load vector y.
     pub fn load_dim(&self) -> usize {
-        2
+        match self {
+            LoadLaw::Journal { .. } | LoadLaw::Guide { .. } => 2,
+            LoadLaw::Bearing { .. } => 5,
+            LoadLaw::Slider { .. } => 4,
+            LoadLaw::Ball { .. } => 3,
+        }
     }
 
     /// h(y).
@@ -29,13 +74,30 @@ impl LoadLaw {
                 Some(a) => mu * y[0].abs().max(2.0 * y[1].abs() / a),
                 None => mu * y[0].abs(),
             },
+            LoadLaw::Bearing {
+                arm,
+                thrust_arm,
+                bending_arm,
+            } => {
+                let bend = bending_arm.map_or(0.0, |b| 2.0 * y[3].hypot(y[4]) / b);
+                arm * (y[0].hypot(y[1]) + bend) + thrust_arm * y[2].abs()
+            }
+            LoadLaw::Slider { mu, reaction_arm } => match reaction_arm {
+                Some(a) => {
+                    let (k1, k2) = (y[3] / a, -y[2] / a);
+                    let (n1, n2) = (0.5 * y[0], 0.5 * y[1]);
+                    mu * ((n1 + k1).hypot(n2 + k2) + (n1 - k1).hypot(n2 - k2))
+                }
+                None => mu * y[0].hypot(y[1]),
+            },
+            LoadLaw::Ball { arm } => arm * norm3(y[0], y[1], y[2]),
         }
     }
 
     /// ∂h/∂y into `g`. At a kink (zero load, or |N| = 2|M|/a) a subgradient is returned: zero at
     /// zero load, the |N| branch at the tie.
     pub fn gradient(&self, y: &[f64], g: &mut [f64]) {
-        g[..2].fill(0.0);
+        g[..self.load_dim()].fill(0.0);
         match *self {
             LoadLaw::Journal { arm } => {
                 let r = y[0].hypot(y[1]);
@@ -51,7 +113,67 @@ impl LoadLaw {
                     _ => g[0] = mu * sign0(y[0]),
                 }
             }
+            LoadLaw::Bearing {
+                arm,
+                thrust_arm,
+                bending_arm,
+            } => {
+                let r = y[0].hypot(y[1]);
+                if r > 0.0 {
+                    g[0] = arm * y[0] / r;
+                    g[1] = arm * y[1] / r;
+                }
+                g[2] = thrust_arm * sign0(y[2]);
+                if let Some(b) = bending_arm {
+                    let m = y[3].hypot(y[4]);
+                    if m > 0.0 {
+                        g[3] = arm * 2.0 / b * y[3] / m;
+                        g[4] = arm * 2.0 / b * y[4] / m;
+                    }
+                }
+            }
+            LoadLaw::Slider { mu, reaction_arm } => match reaction_arm {
+                Some(a) => {
+                    let (k1, k2) = (y[3] / a, -y[2] / a);
+                    let (n1, n2) = (0.5 * y[0], 0.5 * y[1]);
+                    let ea = unit2(n1 + k1, n2 + k2);
+                    let eb = unit2(n1 - k1, n2 - k2);
+                    // ∂/∂N = (e_A + e_B)/2; ∂/∂K = e_A − e_B; K = (M2, −M1)/a.
+                    g[0] = mu * 0.5 * (ea[0] + eb[0]);
+                    g[1] = mu * 0.5 * (ea[1] + eb[1]);
+                    g[2] = -mu * (ea[1] - eb[1]) / a;
+                    g[3] = mu * (ea[0] - eb[0]) / a;
+                }
+                None => {
+                    let e = unit2(y[0], y[1]);
+                    g[0] = mu * e[0];
+                    g[1] = mu * e[1];
+                }
+            },
+            LoadLaw::Ball { arm } => {
+                let n = norm3(y[0], y[1], y[2]);
+                if n > 0.0 {
+                    for k in 0..3 {
+                        g[k] = arm * y[k] / n;
+                    }
+                }
+            }
         }
+    }
+}
+
+/// Euclidean norm of a 3-vector given by components.
+fn norm3(a: f64, b: f64, c: f64) -> f64 {
+    a.hypot(b).hypot(c)
+}
+
+/// The unit vector of (a, b), or zero for the zero vector (the subgradient at a kink).
+fn unit2(a: f64, b: f64) -> [f64; 2] {
+    let n = a.hypot(b);
+    if n > 0.0 {
+        [a / n, b / n]
+    } else {
+        [0.0, 0.0]
     }
 }
 
@@ -102,6 +224,85 @@ mod tests {
             ym[k] -= 1e-5;
             let fd = (law.value(&yp) - law.value(&ym)) / 2e-5;
             assert!((fd - g[k]).abs() < 1e-9, "{k}: {fd} vs {}", g[k]);
+        }
+    }
+
+    /// Central differences of `law` at `y` against its analytic gradient.
+    fn check_gradient(law: LoadLaw, y: &[f64]) {
+        let n = law.load_dim();
+        let mut g = [0.0; 6];
+        law.gradient(y, &mut g);
+        for k in 0..n {
+            let h = 1e-6 * (1.0 + y[k].abs());
+            let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
+            yp[k] += h;
+            ym[k] -= h;
+            let fd = (law.value(&yp) - law.value(&ym)) / (2.0 * h);
+            let scale = law.value(y).abs().max(1.0);
+            assert!(
+                (fd - g[k]).abs() < 1e-7 * scale,
+                "{law:?} component {k}: finite difference {fd} against {}",
+                g[k]
+            );
+        }
+    }
+
+    #[test]
+    fn spatial_gradients_match_finite_differences() {
+        let bearing = LoadLaw::Bearing {
+            arm: 0.0072,
+            thrust_arm: 0.3 * 0.04,
+            bending_arm: Some(0.08),
+        };
+        check_gradient(bearing, &[120.0, -35.0, 48.0, 3.5, -2.0]);
+        check_gradient(bearing, &[-1.0, 7.0, -48.0, -0.5, 9.0]);
+        let no_bend = LoadLaw::Bearing {
+            arm: 0.0072,
+            thrust_arm: 0.0,
+            bending_arm: None,
+        };
+        check_gradient(no_bend, &[120.0, -35.0, 48.0, 3.5, -2.0]);
+        for a in [Some(0.1), None] {
+            let slider = LoadLaw::Slider {
+                mu: 0.25,
+                reaction_arm: a,
+            };
+            // Both ends loaded in different directions, one end dominant, moment dominant.
+            check_gradient(slider, &[100.0, 20.0, 3.0, -4.0]);
+            check_gradient(slider, &[-10.0, 60.0, 30.0, 8.0]);
+            check_gradient(slider, &[1.0, -2.0, -40.0, 25.0]);
+        }
+        check_gradient(LoadLaw::Ball { arm: 0.006 }, &[10.0, -4.0, 2.5]);
+    }
+
+    #[test]
+    fn spatial_laws_reduce_to_the_planar_ones() {
+        // A radial load alone: the bearing is the journal.
+        let bearing = LoadLaw::Bearing {
+            arm: 0.007,
+            thrust_arm: 0.01,
+            bending_arm: Some(0.05),
+        };
+        let journal = LoadLaw::Journal { arm: 0.007 };
+        let y = [120.0, -35.0];
+        assert!((bearing.value(&[y[0], y[1], 0.0, 0.0, 0.0]) - journal.value(&y)).abs() < 1e-12);
+        // Thrust and bending add their parts.
+        let v = bearing.value(&[0.0, 0.0, -20.0, 3.0, 4.0]);
+        assert!((v - (0.01 * 20.0 + 0.007 * 2.0 * 5.0 / 0.05)).abs() < 1e-12);
+        // A planar load on a guide: N along u1 and the moment about u2 (the plane normal).
+        for a in [Some(0.1), None] {
+            let guide = LoadLaw::Guide {
+                mu: 0.3,
+                reaction_arm: a,
+            };
+            let slider = LoadLaw::Slider {
+                mu: 0.3,
+                reaction_arm: a,
+            };
+            for (n, m) in [(100.0, 1.0), (100.0, -10.0), (-7.0, 12.0), (0.0, 0.0)] {
+                let s = slider.value(&[n, 0.0, 0.0, m]);
+                assert!((s - guide.value(&[n, m])).abs() < 1e-12, "{a:?} {n} {m}");
+            }
         }
     }
 

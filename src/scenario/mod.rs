@@ -11,6 +11,10 @@ use crate::units::Quantity;
 use nalgebra::{Unit, Vector3};
 use std::path::PathBuf;
 
+/// Most samples a constant-speed drive may ask for: ten million samples are hours of analysis
+/// and gigabytes of report, and a larger count is a typo (refused before anything is allocated).
+pub const MAX_STEPS: usize = 10_000_000;
+
 /// A name with the position where the scenario wrote it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Named {

@@ -583,7 +583,14 @@ fn drive(at: At) -> Result<Drive> {
             }
         }
     }
-    let steps = o.req("steps", "the number of samples")?.count()?;
+    let steps_at = o.req("steps", "the number of samples")?;
+    let steps = steps_at.count()?;
+    if steps > super::MAX_STEPS {
+        return Err(steps_at.fail(format_args!(
+            "is more than the {} samples tribo analyses in one run",
+            super::MAX_STEPS
+        )));
+    }
     Ok(Drive::Constant {
         joint,
         speed,

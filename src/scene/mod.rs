@@ -13,30 +13,38 @@ pub use dof::{count_dof, DofCount};
 pub use drive::{DriveSample, Schedule};
 pub use loads::{AppliedLoad, ForceKind, LinkPoint};
 
+use crate::constraints::spatial::{self, Redundancy};
 use crate::constraints::{planar, Model};
 use crate::error::{Error, Result};
 use crate::friction::LoadLaw;
+use crate::geometry::{DerivedGeometry, GeometryOptions};
 use crate::model::{JointId, JointKind, Mechanism};
 use crate::scenario::Scenario;
 
 /// Which constraint model to use (`--model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModelChoice {
+    /// Planar when the mechanism is planar, else spatial.
     Auto,
+    /// Planar, or an error naming the joint that makes the mechanism spatial.
     Planar,
+    /// Spatial, also for a planar mechanism (whose spatial joints are then redundant).
     Spatial,
 }
 
 /// A warning for the report's `summary.warnings`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Warning {
+    /// A stable identifier, e.g. `redundant_constraints`.
     pub code: String,
+    /// What happened, for people.
     pub message: String,
 }
 
 /// The friction of one joint, as the samples evaluate it.
 #[derive(Debug, Clone)]
 pub struct JointFriction {
+    /// The joint.
     pub joint: JointId,
     /// The load-dependent part; None when μ = 0 or there is no `<tribo:friction>`.
     pub law: Option<LoadLaw>,
@@ -44,6 +52,7 @@ pub struct JointFriction {
     pub constant: f64,
     /// `<dynamics damping>`.
     pub damping: f64,
+    /// v_s of the smooth sign ramp (0: exact sign).
     pub stiction_velocity: f64,
 }
 
@@ -57,33 +66,49 @@ impl JointFriction {
 /// Everything the samples share.
 #[derive(Debug)]
 pub struct Scene {
+    /// The mechanism, with the geometry derived for it.
     pub mechanism: Mechanism,
     /// The constraint model with the drivers.
     pub model: Box<dyn Model>,
+    /// The drive targets of every sample.
     pub schedule: Schedule,
+    /// The scenario's loads, resolved against the mechanism.
     pub loads: Vec<AppliedLoad>,
     /// World gravity, m/s².
     pub gravity: nalgebra::Vector3<f64>,
     /// One per mechanism joint, same index.
     pub friction: Vec<JointFriction>,
+    /// For the report's `summary.warnings`.
     pub warnings: Vec<Warning>,
+    /// Degrees of freedom and redundancy of the model without drivers.
     pub dof: DofCount,
 }
 
 impl Scene {
     /// Compiles a mechanism and a scenario.
     pub fn new(mechanism: Mechanism, scenario: &Scenario, choice: ModelChoice) -> Result<Scene> {
+        Self::with_geometry(mechanism, scenario, choice, &GeometryOptions::default())
+    }
+
+    /// As [`Scene::new`], with where to find mesh files (`--package-path`). Geometry that needs
+    /// meshes or parry ([`crate::geometry`]) is derived here: reaction arms from mesh collisions
+    /// and, for the spatial model, the contact normals of prismatic guides.
+    pub fn with_geometry(
+        mut mechanism: Mechanism,
+        scenario: &Scenario,
+        choice: ModelChoice,
+        geometry: &GeometryOptions,
+    ) -> Result<Scene> {
+        let derived = crate::geometry::derive(&mut mechanism, geometry)?;
+        // The planar model where the mechanism is planar (unless the spatial one is asked for).
         let frame = match (choice, planar::detect_plane(&mechanism)) {
-            (ModelChoice::Spatial, _) => {
-                return Err(Error::input(
-                    "the spatial model is not available yet: analyse planar mechanisms with --model auto or planar",
-                ))
-            }
-            (_, Ok(frame)) => frame,
-            (_, Err(why)) => {
+            (ModelChoice::Spatial, _) => None,
+            (_, Ok(frame)) => Some(frame),
+            (ModelChoice::Auto, Err(_)) => None,
+            (ModelChoice::Planar, Err(why)) => {
                 let pos = why.joint.and_then(|j| mechanism.joints[j].pos.clone());
                 let message = format!(
-                    "the mechanism is not planar ({}); the spatial model is not available yet",
+                    "--model planar: the mechanism is not planar ({}); use --model spatial or auto",
                     why.reason
                 );
                 return Err(match pos {
@@ -93,28 +118,39 @@ impl Scene {
             }
         };
         let schedule = Schedule::new(&mechanism, scenario)?;
-        let model: Box<dyn Model> = Box::new(planar::build(&mechanism, frame, &schedule.joints));
-        // Large mechanisms: a regular square φ_q proves the count without an SVD.
+        // Degrees of freedom and redundancy from the model without drivers; for a large mechanism a
+        // regular square φ_q (with the drivers) proves the count without an SVD.
+        let free: Box<dyn Model> = match frame {
+            Some(frame) => Box::new(planar::build(&mechanism, frame, &[])),
+            None => Box::new(spatial_model(&mechanism, &[], &derived)),
+        };
+        let model: Box<dyn Model> = match frame {
+            Some(frame) => Box::new(planar::build(&mechanism, frame, &schedule.joints)),
+            None => Box::new(spatial_model(&mechanism, &schedule.joints, &derived)),
+        };
         let dof = match (model.nv() > crate::linalg::DENSE_MAX)
             .then(|| dof::count_dof_square(model.as_ref()))
         {
             Some(Some(d)) => d,
-            _ => count_dof(&planar::build(&mechanism, frame, &[])),
+            _ => count_dof(free.as_ref()),
         };
         dof.check_drives(&mechanism, &schedule.joints, scenario)?;
         let mut warnings = Vec::new();
+        if frame.is_none() {
+            for note in &derived.notes {
+                warnings.push(Warning {
+                    code: "geometry_unavailable".into(),
+                    message: note.clone(),
+                });
+            }
+        }
         if dof.redundant > 0 {
-            warnings.push(Warning {
-                code: "redundant_constraints".into(),
-                message: format!(
-                    "{} of the {} constraint equations are redundant: the reactions they share are not unique (tribo reports the minimum-norm ones), and neither is the friction they feed",
-                    dof.redundant, dof.equations
-                ),
-            });
+            warnings.push(redundancy_warning(&mechanism, free.as_ref()));
         }
         let loads = loads::resolve(&mechanism, model.as_ref(), scenario, &mut warnings)?;
         let gravity = scenario.gravity;
         let out = model.out_of_model(&gravity);
+        let n = frame.map_or(nalgebra::Vector3::zeros(), |f| f.n);
         if out.abs() > 1e-12 * gravity.norm().max(1e-300)
             && mechanism.links.iter().any(|l| l.mass > 0.0)
         {
@@ -122,7 +158,7 @@ impl Scene {
                 code: "gravity_out_of_plane".into(),
                 message: format!(
                     "gravity has a component {out:.6} m/s² along the plane normal [{:.3}, {:.3}, {:.3}]; the planar model ignores it (the out-of-plane reactions it causes are not computed)",
-                    frame.n.x, frame.n.y, frame.n.z
+                    n.x, n.y, n.z
                 ),
             });
         }
@@ -130,7 +166,10 @@ impl Scene {
             .joints
             .iter()
             .enumerate()
-            .map(|(id, j)| joint_friction(id, j))
+            .map(|(id, j)| {
+                let flat = frame.is_none() && derived.guide_normals[id].is_some();
+                joint_friction(id, j, frame.is_none(), flat)
+            })
             .collect();
         Ok(Scene {
             mechanism,
@@ -150,18 +189,78 @@ impl Scene {
     }
 }
 
-fn joint_friction(id: JointId, j: &crate::model::Joint) -> JointFriction {
+/// The spatial model with the contact normals of prismatic guides from geometry.
+pub fn spatial_model(
+    mech: &Mechanism,
+    driven: &[JointId],
+    derived: &DerivedGeometry,
+) -> spatial::SpatialModel {
+    let mut model = spatial::build(mech, driven);
+    for (id, n) in derived.guide_normals.iter().enumerate() {
+        if let Some(n) = n {
+            model.set_guide_normal(id, &n.normal);
+        }
+    }
+    model
+}
+
+/// The `redundant_constraints` warning: how many equations are redundant, and the joints whose
+/// reactions (and the friction they feed) the dynamics do not determine.
+pub fn redundancy_warning(mech: &Mechanism, free: &dyn Model) -> Warning {
+    let r = spatial::redundancy(free, &free.q0());
+    let joints = Redundancy::joints_of(free, mech.joints.len(), &r.non_unique_rows);
+    let names: Vec<String> = joints
+        .iter()
+        .map(|&j| format!("`{}`", mech.joints[j].name))
+        .collect();
+    Warning {
+        code: "redundant_constraints".into(),
+        message: format!(
+            "{} of the {} constraint equations are redundant: the reactions of joints {} are not unique (tribo reports the minimum-norm ones), and neither is the friction they feed",
+            r.redundant(),
+            r.equations,
+            names.join(", ")
+        ),
+    }
+}
+
+/// The friction of joint `j` as the samples evaluate it; `spatial` picks the laws of the spatial
+/// model (three-dimensional loads) over the planar ones.
+/// `flat`: a prismatic joint whose contact normal came from geometry takes the guide law along it.
+fn joint_friction(
+    id: JointId,
+    j: &crate::model::Joint,
+    spatial: bool,
+    flat: bool,
+) -> JointFriction {
     let spec = j.friction.as_ref();
     let law = spec.filter(|s| s.mu > 0.0).and_then(|s| match j.kind {
+        JointKind::Revolute | JointKind::Continuous if spatial => {
+            let arm = s.circle_arm();
+            let thrust_arm = s.mu * s.thrust_radius;
+            (arm > 0.0 || thrust_arm > 0.0).then_some(LoadLaw::Bearing {
+                arm,
+                thrust_arm,
+                bending_arm: s.bending_arm,
+            })
+        }
         JointKind::Revolute | JointKind::Continuous => {
             let arm = s.circle_arm();
             (arm > 0.0).then_some(LoadLaw::Journal { arm })
         }
+        JointKind::Prismatic if spatial && !flat => Some(LoadLaw::Slider {
+            mu: s.mu,
+            reaction_arm: s.reaction_arm.as_ref().map(|a| a.value),
+        }),
         JointKind::Prismatic => Some(LoadLaw::Guide {
             mu: s.mu,
             reaction_arm: s.reaction_arm.as_ref().map(|a| a.value),
         }),
-        JointKind::Fixed | JointKind::Spherical => None,
+        JointKind::Spherical => s
+            .ball_radius
+            .filter(|r| *r > 0.0)
+            .map(|r| LoadLaw::Ball { arm: s.mu * r }),
+        JointKind::Fixed => None,
     });
     JointFriction {
         joint: id,

@@ -221,7 +221,8 @@ impl Model for PlanarModel {
                     out.load[1].push((c, w[(2, k)]));
                 }
             }
-            LoadLaw::Journal { .. } => {
+            // The journal; the spatial laws are never chosen for a planar scene.
+            _ => {
                 for (k, c) in pj.rows.range().enumerate() {
                     out.load[0].push((c, w[(0, k)]));
                     out.load[1].push((c, w[(1, k)]));

@@ -1,0 +1,4 @@
+<?xml version="1.0"?>
+<robot name="r" xmlns:tribo="urn:tribo:urdf:1">
+  <gazebo/>
+</robot>

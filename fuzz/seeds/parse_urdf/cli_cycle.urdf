@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<!-- Bad input: tree joints a -> b and b -> a form a cycle. -->
+<robot name="cycle" xmlns:tribo="urn:tribo:urdf:1">
+  <link name="base"/>
+  <link name="a"/>
+  <link name="b"/>
+  <joint name="ab" type="continuous">
+    <parent link="a"/>
+    <child link="b"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+  <joint name="ba" type="continuous">
+    <parent link="b"/>
+    <child link="a"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+</robot>
