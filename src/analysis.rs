@@ -516,7 +516,7 @@ impl<'s> Analysis<'s> {
                 ));
             }
             let law = f.law.unwrap_or(friction::LoadLaw::Journal { arm: 0.0 });
-            model.friction_geometry(j, &law, q, &self.kin.eval, &mut unit);
+            model.friction_geometry_at(j, &law, q, v, &self.kin.eval, &mut unit);
             if let Some(red) = &self.kin.reduction {
                 for row in &mut unit.load {
                     *row = red.reduce_row(row);

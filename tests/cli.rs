@@ -1298,3 +1298,47 @@ fn self_locking_names_the_joint_and_the_cause() {
         run.stderr
     );
 }
+
+#[test]
+fn check_reports_critical_friction_per_joint() {
+    let out = ok([
+        "check".to_string(),
+        slider_crank(),
+        "--scenario".into(),
+        slider_crank_scenario(),
+        "--critical-friction".into(),
+    ])
+    .stdout;
+    assert!(
+        out.lines()
+            .any(|l| l.trim_start().starts_with("slider ") && l.contains("locks at mu = 3.")),
+        "{out}"
+    );
+    assert!(
+        out.lines()
+            .any(|l| l.contains("crank_joint") && l.contains("does not lock")),
+        "{out}"
+    );
+    // The flag needs a scenario, and --package-path needs NAME=DIR.
+    fails(
+        [
+            "check".to_string(),
+            slider_crank(),
+            "--critical-friction".into(),
+        ],
+        2,
+        "error: ",
+        &["--scenario"],
+    );
+    fails(
+        [
+            "check".to_string(),
+            slider_crank(),
+            "--package-path".into(),
+            "nodir".into(),
+        ],
+        2,
+        "error: ",
+        &["NAME=DIR"],
+    );
+}

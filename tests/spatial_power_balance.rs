@@ -111,12 +111,9 @@ fn check_balance(scene: &Scene, method: Method) -> f64 {
     max_friction
 }
 
-// Known bug (open in issue 3): with friction in the spatial loop the power balance is off by about
-// 2 % (sample 0: drive power 64.96 W against 66.50 W); without friction it holds to 1e-9. The
-// friction geometry of a spatial joint (direction or load map) does not match its relative
-// velocity somewhere.
+// Regression: the analysis asked for the friction geometry without the velocities, so a ball
+// joint's friction (which opposes the relative angular velocity) was reported but not applied.
 #[test]
-#[ignore = "bug: spatial friction power imbalance of ~2 % in the RSUR loop"]
 fn rsur_power_balance_with_friction() {
     let scene = scene("robots/rsur.urdf", "robots/rsur.json");
     assert_eq!(scene.dof.dof, 1);

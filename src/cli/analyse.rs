@@ -51,7 +51,11 @@ pub fn run(a: &AnalyseArgs) -> Result<i32> {
     let format = format_or_default(a.format, a.output.as_deref());
     let mechanism = crate::urdf::read_urdf(&a.urdf)?;
     let scenario = super::scenario::load(a.scenario.as_deref(), &a.overrides)?;
-    let scene = Scene::new(mechanism, &scenario, model_choice(a.model))?;
+    let geometry = crate::geometry::GeometryOptions {
+        package_paths: a.package_path.clone(),
+        ..Default::default()
+    };
+    let scene = Scene::with_geometry(mechanism, &scenario, model_choice(a.model), &geometry)?;
     let joints: Vec<&str> = scene
         .mechanism
         .joints

@@ -140,6 +140,9 @@ pub struct AnalyseArgs {
     /// Add every moving link's centre-of-mass motion to each step of the JSON report.
     #[arg(long)]
     pub link_states: bool,
+    /// Where a ROS package's files are, for `package://NAME/...` mesh paths: NAME=DIR (repeatable).
+    #[arg(long, value_name = "NAME=DIR", value_parser = parse_package_path)]
+    pub package_path: Vec<(String, PathBuf)>,
     /// Leave out the samples without a solution (a singular position, self-locking) instead of
     /// stopping at the first: the report holds the others, a `no_solution` warning names each one,
     /// and the exit code is still 3.
@@ -260,4 +263,23 @@ pub struct CheckArgs {
     /// Also check a scenario against the mechanism (names, units, drives).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
+    /// With --scenario: the friction coefficient at which each joint locks the mechanism
+    /// somewhere along the trajectory (the other joints keeping theirs).
+    #[arg(long, requires = "scenario")]
+    pub critical_friction: bool,
+    /// Where a ROS package's files are, for `package://NAME/...` mesh paths: NAME=DIR (repeatable).
+    #[arg(long, value_name = "NAME=DIR", value_parser = parse_package_path)]
+    pub package_path: Vec<(String, PathBuf)>,
+}
+
+/// `NAME=DIR` of `--package-path`.
+pub fn parse_package_path(s: &str) -> Result<(String, PathBuf), String> {
+    match s.split_once('=') {
+        Some((name, dir)) if !name.is_empty() && !dir.is_empty() => {
+            Ok((name.to_string(), PathBuf::from(dir)))
+        }
+        _ => Err(format!(
+            "`{s}`: expected NAME=DIR, e.g. my_robot=/opt/ros/share/my_robot"
+        )),
+    }
 }

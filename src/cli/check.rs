@@ -15,7 +15,21 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     let mut out = summary(&mech)?;
     if let Some(path) = &a.scenario {
         let scenario = crate::scenario::read::read_scenario(path)?;
-        let scene = Scene::new(mech, &scenario, ModelChoice::Auto)?;
+        let geometry = GeometryOptions {
+            package_paths: a.package_path.clone(),
+            ..Default::default()
+        };
+        let critical = if a.critical_friction {
+            Some(crate::critical::critical_friction(
+                &mech,
+                &scenario,
+                ModelChoice::Auto,
+                &Default::default(),
+            )?)
+        } else {
+            None
+        };
+        let scene = Scene::with_geometry(mech, &scenario, ModelChoice::Auto, &geometry)?;
         let _ = writeln!(
             out,
             "\nscenario {}: {} samples, drives {}",
@@ -31,6 +45,31 @@ pub fn run(a: &CheckArgs) -> Result<()> {
         );
         for w in &scene.warnings {
             let _ = writeln!(out, "warning [{}]: {}", w.code, w.message);
+        }
+        if let Some(list) = critical {
+            let _ = writeln!(
+                out,
+                "\ncritical friction coefficients (each joint alone, the others as written):"
+            );
+            for c in list {
+                let _ = match (c.critical, c.sample) {
+                    (Some(mu), Some(k)) => writeln!(
+                        out,
+                        "  {:<16} mu {:<8} locks at mu = {mu:.4} (first at sample {k})",
+                        c.joint, c.mu
+                    ),
+                    _ => writeln!(
+                        out,
+                        "  {:<16} mu {:<8} {}",
+                        c.joint,
+                        c.mu,
+                        c.reason.unwrap_or_else(|| format!(
+                            "does not lock up to mu = {}",
+                            crate::critical::MU_MAX
+                        ))
+                    ),
+                };
+            }
         }
     }
     print!("{out}");
