@@ -1342,3 +1342,28 @@ fn check_reports_critical_friction_per_joint() {
         &["NAME=DIR"],
     );
 }
+
+/// Regression: the report's maps came out sorted by name (through serde_json's default map),
+/// not in URDF order as the report promises ("joints in URDF order").
+#[test]
+fn report_joints_come_in_urdf_order() {
+    let report = slider_crank_report(&["--format", "json"]);
+    let order = urdf_joint_names(&slider_crank());
+    let steps = report["steps"].as_array().expect("steps");
+    for step in [&steps[0], steps.last().expect("a last step")] {
+        let joints: Vec<&str> = step["joints"]
+            .as_object()
+            .expect("joints")
+            .keys()
+            .map(String::as_str)
+            .collect();
+        assert_eq!(joints, order, "joint order in the report");
+    }
+    let top: Vec<&str> = report
+        .as_object()
+        .expect("report")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(top.first(), Some(&"schema"), "schema tag first: {top:?}");
+}
