@@ -19,7 +19,9 @@ use std::time::Instant;
 /// How to analyse.
 #[derive(Debug, Clone, Copy)]
 pub struct Options {
+    /// The friction method.
     pub method: Method,
+    /// When to stop the friction iteration.
     pub criterion: Criterion,
     /// Add each moving link's centre-of-mass motion to every step (report extension).
     pub link_states: bool,
@@ -47,12 +49,17 @@ const NEAR_SINGULAR: f64 = 1e-8;
 /// What one sample computed, before it becomes a report row.
 #[derive(Debug, Clone)]
 pub struct SampleResult {
+    /// The multipliers λ (the reactions in the model's coordinates).
     pub lambda: DVector<f64>,
+    /// Friction iterations spent.
     pub iterations: usize,
+    /// Final relative residual of the dynamic equations.
     pub residual: f64,
+    /// The report's flags for this sample.
     pub flags: Vec<String>,
     /// Friction on the child about/along the axis, per mechanism joint.
     pub friction: Vec<f64>,
+    /// Child relative to parent about/along the axis (rad/s or m/s), per mechanism joint.
     pub relative_velocity: Vec<f64>,
     /// Drive efforts of the same motion without any friction (for comparison and plots).
     pub frictionless_efforts: Vec<f64>,
@@ -78,6 +85,7 @@ struct Equations {
 /// Per-scene workspace.
 pub struct Analysis<'s> {
     scene: &'s Scene,
+    /// Kinematic state of the last sample solved: positions, velocities, accelerations, φ_q.
     pub kin: Kinematics,
     solver: solve::Workspace,
     /// (time, friction part of λ) of the last samples.
@@ -91,6 +99,8 @@ pub struct Analysis<'s> {
 }
 
 impl<'s> Analysis<'s> {
+    /// A workspace for `scene`, allocated once; solve its samples with [`Self::run`] (or one at a time
+    /// with [`Self::sample`]). One per thread: a sweep shares the scene, not the workspace.
     pub fn new(scene: &'s Scene) -> Self {
         let model = scene.model.as_ref();
         Self {

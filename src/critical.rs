@@ -17,6 +17,7 @@ const REL_TOL: f64 = 1e-4;
 /// The critical coefficient of one joint.
 #[derive(Debug, Clone, Serialize)]
 pub struct CriticalFriction {
+    /// The joint's URDF name.
     pub joint: String,
     /// The coefficient in the URDF.
     pub mu: f64,
@@ -25,6 +26,7 @@ pub struct CriticalFriction {
     pub critical: Option<f64>,
     /// The first sample without a solution at the critical μ, and why.
     pub sample: Option<usize>,
+    /// Why that sample has no solution.
     pub reason: Option<String>,
 }
 

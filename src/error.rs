@@ -9,12 +9,16 @@ use std::path::{Path, PathBuf};
 /// A position in an input file, 1-based line and column.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SourcePos {
+    /// The file.
     pub file: PathBuf,
+    /// Line, from 1.
     pub line: u32,
+    /// Column in characters (not bytes), from 1.
     pub col: u32,
 }
 
 impl SourcePos {
+    /// A position from its parts.
     pub fn new(file: impl AsRef<Path>, line: u32, col: u32) -> Self {
         Self {
             file: file.as_ref().to_path_buf(),
@@ -45,13 +49,20 @@ pub enum Error {
     /// Bad input: a file that cannot be read or parsed, or a model or scenario that makes no sense.
     #[error("{}", fmt_input(.pos, .message))]
     Input {
+        /// Where in which file, if the input came from a file.
         pos: Option<SourcePos>,
+        /// What is wrong, and how to fix it where that is known.
         message: String,
     },
     /// A sample of the trajectory has no solution: no assembly, self-locking, singular position.
     #[error("{message}")]
-    NoSolution { sample: usize, message: String },
-    /// Writing the output failed.
+    NoSolution {
+        /// Index of the failing sample, from 0 (the report's `index`).
+        sample: usize,
+        /// Why, naming the sample.
+        message: String,
+    },
+    /// Writing the output failed (exit code 2).
     #[error("{0}")]
     Io(String),
 }
@@ -90,4 +101,5 @@ impl Error {
     }
 }
 
+/// The crate's result type: errors are [`Error`] unless said otherwise.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -87,6 +87,7 @@ pub struct SweepValue {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepSpec {
+    /// What varies.
     pub parameter: Parameter,
     /// The cases, in order.
     pub values: Vec<SweepValue>,
@@ -275,11 +276,13 @@ pub struct Case {
 /// A finished sweep: one case per value, in the order of the values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
+    /// What was varied.
     pub parameter: Parameter,
     /// Every joint, URDF order (the peak-force columns).
     pub joints: Vec<String>,
     /// Unit of the drive effort: `N·m`, `N`, or `N·m or N` for mixed drives.
     pub effort_unit: &'static str,
+    /// One case per value, in order.
     pub cases: Vec<Case>,
 }
 

@@ -21,11 +21,14 @@ pub enum Dim {
 /// A number in SI units, with the dimension its unit named (None for a bare number).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Quantity {
+    /// The value in SI units (rad, m, rad/s, m/s, s).
     pub value: f64,
+    /// The dimension its unit implied; `None` for a bare number, which fits any dimension.
     pub dim: Option<Dim>,
 }
 
 impl Quantity {
+    /// A bare number, already in SI units, without a dimension.
     pub fn si(value: f64) -> Self {
         Self { value, dim: None }
     }

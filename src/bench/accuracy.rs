@@ -12,14 +12,19 @@ use serde::Serialize;
 /// Relative tolerances swept.
 pub const TOLERANCES: [f64; 6] = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12];
 
+/// One method at one tolerance: its error against the reference and its cost.
 #[derive(Debug, Clone, Serialize)]
 pub struct AccuracyRow {
+    /// `--method` name.
     pub method: String,
+    /// The relative tolerance it was solved to.
     pub tolerance: f64,
     /// Largest difference from the reference over all samples of the drive efforts and reaction
     /// force components, each relative to the largest magnitude of that quantity.
     pub error: f64,
+    /// Median time per sample, s.
     pub seconds_per_sample: f64,
+    /// Friction iterations over the whole trajectory.
     pub total_iterations: usize,
 }
 
@@ -52,6 +57,8 @@ pub fn report_error(a: &Report, reference: &Report) -> f64 {
     worst
 }
 
+/// Every method at every tolerance of [`TOLERANCES`] on `scene`, each timed for at least
+/// `min_seconds`, against a Newton reference at a relative 1e-14.
 pub fn sweep(scene: &Scene, min_seconds: f64) -> Result<Vec<AccuracyRow>> {
     let reference = Analysis::new(scene).run(&Options {
         method: Method::Newton,

@@ -10,8 +10,11 @@ use std::path::Path;
 /// A generated mechanism: URDF text and its scenario.
 #[derive(Debug, Clone)]
 pub struct Generated {
+    /// A name for messages and tables, e.g. `engine_4` or `chain_8`.
     pub name: String,
+    /// The URDF text.
     pub urdf: String,
+    /// The scenario that drives it.
     pub scenario: Scenario,
 }
 

@@ -15,18 +15,23 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrictionCase {
+    /// μ in the prismatic joint (the piston), the revolute joints frictionless.
     TranslationalOnly,
+    /// μ in the revolute joints, the prismatic one frictionless.
     RevoluteOnly,
+    /// μ in every joint.
     Both,
 }
 
 impl FrictionCase {
+    /// The three cases in the order of the paper's tables.
     pub const ALL: [FrictionCase; 3] = [
         FrictionCase::TranslationalOnly,
         FrictionCase::RevoluteOnly,
         FrictionCase::Both,
     ];
 
+    /// The case as the paper's tables name it.
     pub fn label(self) -> &'static str {
         match self {
             FrictionCase::TranslationalOnly => "translational joint only",
@@ -118,15 +123,21 @@ pub fn with_friction(mech: &Mechanism, case: FrictionCase, mu: f64) -> Mechanism
 /// One row of the reproduced tables.
 #[derive(Debug, Clone, Serialize)]
 pub struct PaperRow {
+    /// Which joints have friction.
     pub case: FrictionCase,
+    /// The friction coefficient of those joints.
     pub mu: f64,
+    /// `--method` name.
     pub method: String,
     /// "abs_step_1e-5" (the paper's) or "relative_1e-10".
     pub criterion: String,
+    /// Samples of the trajectory.
     pub samples: usize,
+    /// Friction iterations over the whole trajectory.
     pub total_iterations: usize,
     /// Measured here: median time of one whole trajectory, s.
     pub solve_seconds: f64,
+    /// Median time per sample, s.
     pub seconds_per_sample: f64,
     /// The paper's iterations for this case and μ: (conventional, new).
     pub paper_iterations: (u32, u32),
@@ -135,6 +146,7 @@ pub struct PaperRow {
 }
 
 impl PaperRow {
+    /// The case as the paper's tables name it.
     pub fn case_label(&self) -> &'static str {
         self.case.label()
     }

@@ -6,13 +6,18 @@ use crate::analysis::Options;
 use crate::error::Result;
 use serde::Serialize;
 
+/// The cost per sample of one generated mechanism at one size.
 #[derive(Debug, Clone, Serialize)]
 pub struct ScalingRow {
+    /// `inline_engine` or `four_bar_chain`.
     pub mechanism: String,
+    /// Its size N: cylinders or loops.
     pub n: usize,
     /// Velocity coordinates (3 per moving body).
     pub coordinates: usize,
+    /// Median time per sample, s.
     pub seconds_per_sample: f64,
+    /// Friction iterations per sample, on average.
     pub iterations_per_sample: f64,
 }
 

@@ -11,14 +11,20 @@ use crate::scenario::Scenario;
 use crate::scene::{ModelChoice, Scene};
 use serde::Serialize;
 
+/// One performance target with what was measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct Target {
+    /// What is measured.
     pub name: String,
+    /// The measured value, in `unit`.
     pub measured: f64,
     /// The bound; `at_most` says which side is good.
     pub target: f64,
+    /// `true`: the target is an upper bound; `false`: a lower bound.
     pub at_most: bool,
+    /// Whether the measured value is on the good side of the bound.
     pub met: bool,
+    /// Unit of `measured` and `target`.
     pub unit: String,
 }
 

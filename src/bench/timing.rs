@@ -8,6 +8,7 @@ use std::time::Instant;
 /// What a timed analysis measured.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Timing {
+    /// Samples of the trajectory.
     pub samples: usize,
     /// Repetitions of the whole trajectory.
     pub runs: usize,

@@ -11,7 +11,9 @@ use std::path::PathBuf;
     version,
     about = "Joint reactions and drive torques with Coulomb friction, along a prescribed motion of a URDF mechanism"
 )]
+/// The `tribo` command line.
 pub struct Cli {
+    /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
 }

@@ -12,13 +12,18 @@ pub type SparseVec = Vec<(usize, f64)>;
 /// A sparse m × n matrix in compressed rows.
 #[derive(Debug, Clone, Default)]
 pub struct Jacobian {
+    /// Number of columns n (the model's `nv`).
     pub ncols: usize,
+    /// Start of each row in `col`/`val`, plus one past the end (length nrows + 1).
     pub row_ptr: Vec<usize>,
+    /// Column of each entry.
     pub col: Vec<usize>,
+    /// Value of each entry.
     pub val: Vec<f64>,
 }
 
 impl Jacobian {
+    /// An empty matrix (no rows) with `ncols` columns.
     pub fn new(ncols: usize) -> Self {
         Self {
             ncols,
@@ -28,21 +33,25 @@ impl Jacobian {
         }
     }
 
+    /// Number of rows written so far.
     pub fn nrows(&self) -> usize {
         self.row_ptr.len() - 1
     }
 
+    /// Removes all rows, keeping the allocations (one clear per evaluation).
     pub fn clear(&mut self) {
         self.row_ptr.truncate(1);
         self.col.clear();
         self.val.clear();
     }
 
+    /// Appends an entry to the row being written.
     pub fn push(&mut self, col: usize, val: f64) {
         self.col.push(col);
         self.val.push(val);
     }
 
+    /// Closes the row being written.
     pub fn end_row(&mut self) {
         self.row_ptr.push(self.col.len());
     }
@@ -123,6 +132,7 @@ pub struct ConstraintEval {
 }
 
 impl ConstraintEval {
+    /// Zeroed values for a model with `m` rows and `nv` velocity coordinates.
     pub fn new(m: usize, nv: usize) -> Self {
         Self {
             phi: DVector::zeros(m),

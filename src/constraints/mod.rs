@@ -19,14 +19,18 @@ use nalgebra::Vector3;
 /// Which rows of λ belong to a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RowRange {
+    /// First row.
     pub start: usize,
+    /// Number of rows.
     pub len: usize,
 }
 
 impl RowRange {
+    /// One past the last row.
     pub fn end(&self) -> usize {
         self.start + self.len
     }
+    /// The rows as a range, for slicing λ.
     pub fn range(&self) -> std::ops::Range<usize> {
         self.start..self.end()
     }
@@ -35,7 +39,9 @@ impl RowRange {
 /// A row that prescribes a joint's position (a driver: φ(q, t) with explicit t).
 #[derive(Debug, Clone, Copy)]
 pub struct DriverRow {
+    /// The driven joint.
     pub joint: JointId,
+    /// Its row in φ and λ; its multiplier is (minus) the drive effort.
     pub row: usize,
 }
 
@@ -44,17 +50,26 @@ pub struct DriverRow {
 /// map λ to the joint's load vector y (whose meaning the law defines).
 #[derive(Debug, Clone, Default)]
 pub struct FrictionGeometry {
+    /// The generalized force (length nv) of a unit friction torque/force on the child about/along the
+    /// joint axis, with the opposite one on the parent.
     pub dir: SparseVec,
+    /// y = (load[i]·λ)ᵢ: the joint's load vector as the [`LoadLaw`] defines it (e.g. the in-plane
+    /// reaction components of a journal).
     pub load: Vec<SparseVec>,
 }
 
 /// Motion of a link's centre of mass, world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkMotion {
+    /// Centre of mass, m.
     pub com: Vector3<f64>,
+    /// Velocity of the centre of mass, m/s.
     pub velocity: Vector3<f64>,
+    /// Acceleration of the centre of mass, m/s².
     pub acceleration: Vector3<f64>,
+    /// Angular velocity, rad/s, world axes.
     pub angular_velocity: Vector3<f64>,
+    /// Angular acceleration, rad/s², world axes.
     pub angular_acceleration: Vector3<f64>,
 }
 
@@ -64,13 +79,17 @@ pub struct LinkMotion {
 pub trait Model: std::fmt::Debug + Send + Sync {
     /// "planar" or "spatial", as in the report.
     fn name(&self) -> &'static str;
+    /// Number of position coordinates (3 per body planar; 7 spatial: position and unit quaternion).
     fn nq(&self) -> usize;
+    /// Number of velocity coordinates (3 per body planar; 6 spatial: velocity and body angular velocity).
     fn nv(&self) -> usize;
+    /// Number of constraint rows, drivers included.
     fn m(&self) -> usize;
     /// The URDF configuration (all tree joints at 0).
     fn q0(&self) -> Vec<f64>;
     /// A characteristic length of the mechanism (for scale-free tolerances).
     fn length_scale(&self) -> f64;
+    /// The driver rows, one per driven joint, in the schedule's order.
     fn drivers(&self) -> &[DriverRow];
     /// The rows of a joint's own equations (not its driver).
     fn joint_rows(&self, joint: JointId) -> RowRange;

@@ -42,19 +42,24 @@ impl Reduction {
 /// Prescribed positions, velocities and accelerations of the drivers at one sample.
 #[derive(Debug, Clone, Default)]
 pub struct DriveTargets {
+    /// Driver positions, rad or m, in the model's driver order.
     pub position: Vec<f64>,
+    /// Driver velocities, rad/s or m/s.
     pub velocity: Vec<f64>,
+    /// Driver accelerations, rad/s² or m/s².
     pub acceleration: Vec<f64>,
 }
 
 /// Per-sample kinematic scratch and result.
 #[derive(Debug, Clone)]
 pub struct Kinematics {
+    /// Positions (nq), the model's absolute coordinates.
     pub q: DVector<f64>,
     /// Velocities (nv).
     pub v: DVector<f64>,
     /// Accelerations (nv).
     pub vdot: DVector<f64>,
+    /// The constraint terms at `q` (and `v` after [`Self::solve_rates`]).
     pub eval: ConstraintEval,
     /// LU of φ_q (or of R, with [`Self::reduction`]) at the converged configuration.
     pub lu: Factorization,
@@ -73,9 +78,15 @@ pub struct Kinematics {
 #[derive(Debug, Clone, PartialEq)]
 pub enum AssemblyFailure {
     /// φ_q lost rank: a singular position (or an under-constrained mechanism).
-    Singular { pivot_ratio: f64 },
+    Singular {
+        /// Smallest over largest pivot of the factorisation that failed.
+        pivot_ratio: f64,
+    },
     /// Newton did not reach the tolerance.
-    NoConvergence { residual: f64 },
+    NoConvergence {
+        /// The scale-free residual where Newton stopped.
+        residual: f64,
+    },
 }
 
 /// Relative pivot size below which φ_q counts as singular.
@@ -85,6 +96,7 @@ const MAX_NEWTON: usize = 50;
 const POSITION_TOL: f64 = 1e-13;
 
 impl Kinematics {
+    /// Scratch for `model`, starting at its URDF configuration `q0`.
     pub fn new(model: &dyn Model) -> Self {
         let (m, nv) = (model.m(), model.nv());
         Self {

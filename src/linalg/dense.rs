@@ -7,6 +7,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// A dense LU factorisation P·A = L·U of an n × n matrix (equilibrated first), reusable across
+/// samples: the storage is allocated once by [`Lu::new`].
 #[derive(Debug, Clone)]
 pub struct Lu {
     lu: DMatrix<f64>,
@@ -20,6 +22,7 @@ pub struct Lu {
 }
 
 impl Lu {
+    /// Storage for n × n matrices; nothing is factorised yet.
     pub fn new(n: usize) -> Self {
         Self {
             lu: DMatrix::zeros(n, n),
@@ -31,6 +34,7 @@ impl Lu {
         }
     }
 
+    /// The size n.
     pub fn dim(&self) -> usize {
         self.perm.len()
     }

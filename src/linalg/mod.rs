@@ -17,6 +17,7 @@ pub const DENSE_MAX: usize = 40;
 /// A factorisation of a square matrix, dense or sparse.
 #[derive(Debug, Clone)]
 pub enum Factorization {
+    /// The dense LU, for up to [`DENSE_MAX`] unknowns.
     Dense(Lu),
     /// Boxed: large and rarely used.
     Sparse(Box<SparseLu>),

@@ -7,6 +7,8 @@ use faer::sparse::linalg::solvers::{Lu as FaerLu, SymbolicLu};
 use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat};
 use nalgebra::DVector;
 
+/// A sparse LU (faer) of a square matrix given as triplets: [`SparseLu::clear`], then
+/// [`SparseLu::push`] every entry, then factorise and solve.
 #[derive(Debug, Clone)]
 pub struct SparseLu {
     n: usize,
@@ -26,6 +28,7 @@ pub struct SparseLu {
 }
 
 impl SparseLu {
+    /// An empty n × n matrix.
     pub fn new(n: usize) -> Self {
         Self {
             n,
@@ -39,6 +42,7 @@ impl SparseLu {
         }
     }
 
+    /// Removes all entries, keeping the allocations and the symbolic factorisation.
     pub fn clear(&mut self) {
         self.rows.clear();
         self.cols.clear();

@@ -25,16 +25,22 @@ pub enum ValueSource {
 /// A value with its origin.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sourced<T> {
+    /// The value, in SI units.
     pub value: T,
+    /// Where the value came from.
     pub source: ValueSource,
 }
 
+/// The parsed `<tribo:friction>` of one joint (contract §1.1), with geometry-derived values resolved.
+/// Lengths in m, torques in N·m, forces in N, velocities in rad/s or m/s. The scene turns it into a
+/// [`crate::friction::LoadLaw`] for the samples.
 #[derive(Debug, Clone)]
 pub struct FrictionSpec {
     /// Coulomb coefficient μ ≥ 0.
     pub mu: f64,
     /// Journal radius R (revolute/continuous); resolved at import, from the tag or from geometry.
     pub pin_radius: Option<Sourced<f64>>,
+    /// How the radial load of a revolute joint becomes a torque (`model` attribute).
     pub law: FrictionLaw,
     /// Arm for the axial load (spatial revolute); 0 = none.
     pub thrust_radius: f64,

@@ -36,10 +36,12 @@ pub struct Mechanism {
 }
 
 impl Mechanism {
+    /// The index of the link named `name`.
     pub fn link_id(&self, name: &str) -> Option<LinkId> {
         self.links.iter().position(|l| l.name == name)
     }
 
+    /// The index of the joint (tree or loop) named `name`.
     pub fn joint_id(&self, name: &str) -> Option<JointId> {
         self.joints.iter().position(|j| j.name == name)
     }
@@ -73,7 +75,9 @@ impl Mechanism {
 /// A point on a link, given in the link's frame; `link` may be `None` for the world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkPoint {
+    /// The link, or `None` for the world frame.
     pub link: Option<LinkId>,
+    /// The point, m, in the link's frame (in the world frame for `link = None`).
     pub point: Vector3<f64>,
 }
 

@@ -92,6 +92,7 @@ impl Row {
 pub struct Comparison {
     /// Samples of each report.
     pub samples: usize,
+    /// The tolerance it was compared with.
     pub tolerance: Tolerance,
     /// One row per quantity and drive or joint, the largest difference over allowance first.
     pub rows: Vec<Row>,

@@ -187,6 +187,7 @@ impl FromStr for Metric {
 /// `QUANTITY[:JOINT]=VALUE`: the run fails when the quantity exceeds VALUE.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Threshold {
+    /// The quantity.
     pub metric: Metric,
     /// The joint after `:`; None = over all joints (or drives).
     pub joint: Option<String>,

@@ -79,6 +79,7 @@ impl<T: JsonSchema> JsonSchema for Ordered<T> {
 }
 
 impl<T> Ordered<T> {
+    /// The value named `name`, if any.
     pub fn get(&self, name: &str) -> Option<&T> {
         self.0.iter().find(|(k, _)| k == name).map(|(_, v)| v)
     }
@@ -87,27 +88,39 @@ impl<T> Ordered<T> {
 /// The report of one analysis (contract §4; `to_json` adds the `schema` tag).
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct Report {
+    /// `"planar"` or `"spatial"`: the constraint model used.
     pub model: String,
+    /// The friction method: `"newton"`, `"paper"` or `"fixed-point"`.
     pub method: String,
+    /// One entry per sample solved, in trajectory order.
     pub steps: Vec<Step>,
+    /// Totals and warnings.
     pub summary: Summary,
 }
 
 /// One sample of the trajectory.
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct Step {
+    /// The sample's index in the schedule, from 0.
     pub index: usize,
     /// s, from 0 at the first sample.
     pub time: f64,
+    /// Position of each driven joint, rad or m.
     pub drive_positions: Ordered<f64>,
+    /// Effort of each driver on its child about/along the axis, friction included, N·m or N.
     pub drive_efforts: Ordered<f64>,
     /// Extension: the drive efforts of the same motion without friction (the damping and constant
     /// friction of `<dynamics>` excluded too), for comparison.
     #[serde(default)]
     pub frictionless_drive_efforts: Ordered<f64>,
+    /// Every joint, tree and loop, by URDF name, in URDF order (tree joints, then loop joints).
     pub joints: Ordered<JointResult>,
+    /// Friction iterations of this sample (0 where none were needed).
     pub iterations: usize,
+    /// Final relative residual of the dynamic equations.
     pub residual: f64,
+    /// What the user should know about this sample, e.g. `near_singular_position`,
+    /// `zero_relative_velocity:JOINT`.
     pub flags: Vec<String>,
     /// Extension (`--link-states`): each moving link's centre-of-mass motion.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -135,19 +148,28 @@ pub struct JointResult {
 /// A moving link's centre-of-mass motion, world frame (extension `--link-states`).
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct LinkState {
+    /// Centre of mass, m.
     pub com: [f64; 3],
+    /// Velocity of the centre of mass, m/s.
     pub velocity: [f64; 3],
+    /// Acceleration of the centre of mass, m/s².
     pub acceleration: [f64; 3],
+    /// Angular velocity, rad/s.
     pub angular_velocity: [f64; 3],
+    /// Angular acceleration, rad/s².
     pub angular_acceleration: [f64; 3],
 }
 
 /// Totals of the analysis.
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct Summary {
+    /// Number of samples in `steps`.
     pub samples: usize,
+    /// Sum of the steps' `iterations`.
     pub total_iterations: usize,
+    /// Wall time spent solving, s, without reading input or writing output.
     pub solve_seconds: f64,
+    /// Warnings about the whole analysis (redundant constraints, out-of-plane loads, skipped samples).
     #[serde(deserialize_with = "deserialize_warnings")]
     #[schemars(with = "Vec<WarningDoc>")]
     pub warnings: Vec<Warning>,

@@ -31,16 +31,22 @@ use plotters::prelude::*;
 /// One line: a label for the legend and its points (x, y).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// The legend text.
     pub label: String,
+    /// Points in drawing order.
     pub points: Vec<(f64, f64)>,
 }
 
 /// One chart: a title, axis labels (with units) and its series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Panel {
+    /// The panel's title.
     pub title: String,
+    /// The x axis label, with its unit.
     pub x_label: String,
+    /// The y axis label, with its unit.
     pub y_label: String,
+    /// The lines, drawn in order.
     pub series: Vec<Series>,
 }
 
@@ -186,7 +192,9 @@ pub enum Abscissa {
 /// N·m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotSpec {
+    /// What the x axis shows.
     pub abscissa: Abscissa,
+    /// Names of the prismatic drives.
     pub prismatic: Vec<String>,
 }
 

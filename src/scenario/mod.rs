@@ -18,15 +18,21 @@ pub const MAX_STEPS: usize = 10_000_000;
 /// A name with the position where the scenario wrote it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Named {
+    /// The name as written.
     pub name: String,
+    /// Where the scenario wrote it (None when it came from a command-line flag).
     pub pos: Option<SourcePos>,
 }
 
+/// A validated scenario (contract §2) in SI units: gravity, the drive and the loads.
+/// Read it with [`read::read_scenario`]; build a [`crate::scene::Scene`] from it and a mechanism.
 #[derive(Debug, Clone)]
 pub struct Scenario {
     /// World-frame gravity, m/s². Default `[0, 0, -9.80665]`.
     pub gravity: Vector3<f64>,
+    /// What prescribes the motion of the driven joints.
     pub drive: Drive,
+    /// External loads and spring-dampers, in file order.
     pub loads: Vec<Load>,
     /// The scenario file (None when built from flags only).
     pub source: Option<PathBuf>,
@@ -37,6 +43,7 @@ pub struct Scenario {
 pub enum Drive {
     /// One joint at constant speed; sample k at position `start + k·step`, time `k·step/speed`.
     Constant {
+        /// The driven joint (revolute, continuous or prismatic).
         joint: Named,
         /// rad/s (revolute) or m/s (prismatic), SI; may be negative. The dimension its unit implied
         /// is checked against the joint's kind when the scene is built.
@@ -45,6 +52,7 @@ pub enum Drive {
         start: Quantity,
         /// Position increment between samples (rad or m), same sign as `speed` (checked by the reader).
         step: Quantity,
+        /// The number of samples.
         steps: usize,
         /// Position of the `drive` object, for messages about it.
         pos: Option<SourcePos>,
@@ -56,38 +64,54 @@ pub enum Drive {
 /// A CSV trajectory: `time,J1,J2,…` with optional `J.vel`, `J.acc` columns.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
+    /// The CSV file, resolved relative to the scenario file.
     pub file: PathBuf,
     /// Sample times, s, strictly increasing.
     pub time: Vec<f64>,
+    /// One column group per driven joint.
     pub columns: Vec<TrajectoryColumn>,
     /// Position of the `trajectory` object in the scenario, for messages about it (None when not
     /// read from a scenario file).
     pub pos: Option<SourcePos>,
 }
 
+/// The columns of one driven joint in a trajectory CSV.
 #[derive(Debug, Clone)]
 pub struct TrajectoryColumn {
+    /// The joint, from the column header.
     pub joint: Named,
+    /// Positions at the sample times, rad or m.
     pub position: Vec<f64>,
+    /// `J.vel` if given, rad/s or m/s; otherwise the scene differentiates the positions.
     pub velocity: Option<Vec<f64>>,
+    /// `J.acc` if given, rad/s² or m/s²; otherwise the scene differentiates.
     pub acceleration: Option<Vec<f64>>,
 }
 
+/// An entry of the scenario's `loads` array.
 #[derive(Debug, Clone)]
 pub enum Load {
     /// A force on a link, world frame, at a point given in the link frame.
     Force {
+        /// The loaded link.
         link: Named,
+        /// Point of application in the link's frame, m.
         point: Vector3<f64>,
+        /// The force, N, world frame.
         force: ForceValue,
     },
     /// A linear spring-damper between two points; force = k·(l − l0) + c·l̇ along the line, pulling
     /// the points together when positive.
     Spring {
+        /// One end.
         a: Attach,
+        /// The other end.
         b: Attach,
+        /// k, N/m.
         stiffness: f64,
+        /// l0, m.
         rest_length: f64,
+        /// c, N·s/m.
         damping: f64,
     },
 }
@@ -95,10 +119,13 @@ pub enum Load {
 /// A point on a link (`link` = "world" for a fixed point), in that link's frame.
 #[derive(Debug, Clone)]
 pub struct Attach {
+    /// The link, or `world`.
     pub link: Named,
+    /// The point, m, in that link's frame.
     pub point: Vector3<f64>,
 }
 
+/// The force of a [`Load::Force`]: constant, or a tabulated magnitude along a fixed direction.
 #[derive(Debug, Clone)]
 pub enum ForceValue {
     /// A constant world-frame force, N.
@@ -116,9 +143,12 @@ pub enum TableAxis {
     Time,
 }
 
+/// A load magnitude tabulated against the drive's position or time (see the README).
 #[derive(Debug, Clone)]
 pub struct ForceTable {
+    /// World-frame direction of the force.
     pub direction: Unit<Vector3<f64>>,
+    /// What the abscissa is.
     pub axis: TableAxis,
     /// Abscissae in SI (rad, m or s), strictly increasing.
     pub x: Vec<f64>,

@@ -6,18 +6,25 @@ use crate::model::{JointId, JointKind, Mechanism};
 use crate::scenario::{Drive, Named, Scenario};
 use crate::units::{Dim, Quantity};
 
+/// The drive targets at one sample, one entry per driven joint (in [`Schedule::joints`] order).
 #[derive(Debug, Clone)]
 pub struct DriveSample {
+    /// Time since the first sample, s.
     pub time: f64,
+    /// Prescribed positions, rad or m.
     pub position: Vec<f64>,
+    /// Prescribed velocities, rad/s or m/s.
     pub velocity: Vec<f64>,
+    /// Prescribed accelerations, rad/s² or m/s² (0 for a constant-speed drive).
     pub acceleration: Vec<f64>,
 }
 
+/// The drive targets of every sample of a scenario, resolved against the mechanism.
 #[derive(Debug, Clone)]
 pub struct Schedule {
     /// Driven joints, in the order of the samples' vectors.
     pub joints: Vec<JointId>,
+    /// One entry per sample, in order.
     pub samples: Vec<DriveSample>,
 }
 
@@ -87,6 +94,9 @@ fn check_dim(q: &Quantity, kind: JointKind, speed: bool, what: &str, named: &Nam
 }
 
 impl Schedule {
+    /// Resolves the scenario's drive against the mechanism: checks that every driven joint exists, can
+    /// be driven, and that the units fit its kind; differentiates a trajectory's positions where it gives
+    /// no `J.vel` or `J.acc` columns (see [`differentiate`]).
     pub fn new(mech: &Mechanism, scenario: &Scenario) -> Result<Schedule> {
         match &scenario.drive {
             Drive::Constant {

@@ -8,6 +8,7 @@ use crate::model::{LinkId, Mechanism};
 use crate::scenario::{ForceTable, ForceValue, Load, Named, Scenario};
 use nalgebra::Vector3;
 
+/// The force of an [`AppliedLoad::Force`].
 #[derive(Debug, Clone)]
 pub enum ForceKind {
     /// A constant world force.
@@ -19,21 +20,33 @@ pub enum ForceKind {
 /// A point of a link (link frame), or of the world when `link` is None.
 #[derive(Debug, Clone, Copy)]
 pub struct LinkPoint {
+    /// The link, or `None` for the world.
     pub link: Option<LinkId>,
+    /// The point, m, in the link's frame (world frame for `link = None`).
     pub point: Vector3<f64>,
 }
 
+/// A scenario load with its link names resolved to [`LinkId`]s.
 #[derive(Debug, Clone)]
 pub enum AppliedLoad {
+    /// A force, N, in the world frame, applied at a point of a link.
     Force {
+        /// Point of application.
         at: LinkPoint,
+        /// Its value.
         kind: ForceKind,
     },
+    /// A linear spring-damper between two points; a positive force pulls them together.
     Spring {
+        /// One end.
         a: LinkPoint,
+        /// The other end.
         b: LinkPoint,
+        /// k, N/m.
         stiffness: f64,
+        /// l0, m.
         rest_length: f64,
+        /// c, N·s/m.
         damping: f64,
     },
 }

@@ -39,6 +39,7 @@ pub enum Method {
 }
 
 impl Method {
+    /// The `--method` spelling, as the report's `method` gives it.
     pub fn name(self) -> &'static str {
         match self {
             Method::Newton => "newton",
@@ -47,6 +48,7 @@ impl Method {
         }
     }
 
+    /// Parses a `--method` value; `fixed_point` and `conventional` are accepted for `fixed-point`.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "newton" => Some(Method::Newton),
@@ -69,9 +71,11 @@ pub enum Criterion {
 /// One joint's load-dependent friction term.
 #[derive(Debug, Clone)]
 pub struct FrictionTerm {
+    /// The joint.
     pub joint: JointId,
     /// dₖ (the velocity sign included) and the rows of Lₖ.
     pub geometry: FrictionGeometry,
+    /// hₖ: how the load vector becomes a friction magnitude.
     pub law: LoadLaw,
     /// cₖ: load-independent magnitude (preload and `<dynamics friction>`).
     pub constant: f64,
@@ -103,6 +107,7 @@ pub struct Problem<'a> {
     pub jac: &'a Jacobian,
     /// Qᵉ + Q* − M v̇, with the friction that does not depend on the loads.
     pub b: DVector<f64>,
+    /// One term per joint whose friction depends on the loads.
     pub terms: Vec<FrictionTerm>,
     /// Which rows of the equations are moments (N·m) rather than forces (N).
     pub moment_rows: &'a [bool],
@@ -111,7 +116,9 @@ pub struct Problem<'a> {
 /// How a sample ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
+    /// Friction iterations spent (0 without load-dependent friction).
     pub iterations: usize,
+    /// The final relative residual ([`relative_residual`]).
     pub residual: f64,
 }
 
@@ -119,19 +126,38 @@ pub struct Solution {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Failure {
     /// φ_qᵀ itself is singular: a singular position.
-    SingularPosition { pivot_ratio: f64 },
+    SingularPosition {
+        /// Smallest over largest pivot of φ_q.
+        pivot_ratio: f64,
+    },
     /// The friction-augmented matrix is singular: self-locking, at these joints.
     SelfLocking {
+        /// The joints whose friction makes the matrix singular.
         joints: Vec<JointId>,
+        /// Smallest over largest pivot of the friction-augmented matrix.
         pivot_ratio: f64,
     },
     /// Newton finds no solution, but does without the friction of these joints: beyond
     /// self-locking, where the friction the motion demands exceeds what the loads allow.
-    NoSolutionWithFriction { joints: Vec<JointId>, alone: bool },
+    NoSolutionWithFriction {
+        /// The joints to blame.
+        joints: Vec<JointId>,
+        /// `true`: each joint's friction alone has no solution; `false`: they lock together
+        /// (see [`unsatisfiable_friction`]).
+        alone: bool,
+    },
     /// The iteration did not reach the tolerance.
-    NoConvergence { iterations: usize, residual: f64 },
+    NoConvergence {
+        /// Iterations spent.
+        iterations: usize,
+        /// The relative residual reached.
+        residual: f64,
+    },
     /// The iteration blew up (the conventional method beyond its contraction limit).
-    Diverged { iterations: usize },
+    Diverged {
+        /// Iterations before it was stopped.
+        iterations: usize,
+    },
 }
 
 /// Relative pivot below which a matrix counts as singular.
@@ -142,10 +168,15 @@ pub const SINGULAR: f64 = 1e-12;
 pub struct Workspace {
     /// LU of the friction-augmented matrix (paper, Newton).
     pub lu_aug: Factorization,
+    /// R(λ), the residual of the last evaluation (nv).
     pub r: DVector<f64>,
+    /// The previous iterate λ.
     pub prev: DVector<f64>,
+    /// The last step (Newton).
     pub step: DVector<f64>,
+    /// The friction magnitudes fₖ of the last evaluation.
     pub f: Vec<f64>,
+    /// Per-row scale of the residual: the size of the terms that cancel in it.
     pub scale: Vec<f64>,
     /// The friction-augmented matrix as a low-rank update of φ_qᵀ (few terms).
     low_rank: low_rank::LowRank,
@@ -153,6 +184,7 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Scratch for equations with `n` unknowns.
     pub fn new(n: usize) -> Self {
         Self {
             lu_aug: Factorization::for_size(n),

@@ -24,14 +24,20 @@ pub fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
 /// The pose and velocity of one body at a sample, read off q and q̇.
 #[derive(Debug, Clone, Copy)]
 pub struct BodyState {
+    /// Centre of mass in plane coordinates (e1, e2), m.
     pub r: Vector2<f64>,
+    /// Rotation from the URDF configuration about n, rad.
     pub phi: f64,
+    /// Velocity of the centre of mass, m/s.
     pub rd: Vector2<f64>,
+    /// Angular velocity about n, rad/s.
     pub omega: f64,
+    /// The rotation matrix A(φ).
     pub a: Matrix2<f64>,
 }
 
 impl BodyState {
+    /// The ground: at rest at the origin, unrotated.
     pub const GROUND: BodyState = BodyState {
         r: Vector2::new(0.0, 0.0),
         phi: 0.0,
@@ -40,6 +46,7 @@ impl BodyState {
         a: Matrix2::new(1.0, 0.0, 0.0, 1.0),
     };
 
+    /// Reads body `body` (the ground for `None`) off q and q̇.
     pub fn of(body: BodyRef, q: &[f64], qd: &[f64]) -> Self {
         match body {
             None => Self::GROUND,
@@ -100,6 +107,7 @@ impl BodyState {
         perp(self.a * s)
     }
 
+    /// Velocity of the body-fixed point `s`: ṙ + φ̇·perp(A s).
     pub fn point_velocity(&self, s: Vector2<f64>) -> Vector2<f64> {
         self.rd + self.dpoint_dphi(s) * self.omega
     }

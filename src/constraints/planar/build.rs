@@ -13,7 +13,9 @@ const AXIS_TOL: f64 = 1e-9;
 /// Why a mechanism is not planar: the first joint that breaks the plane.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NotPlanar {
+    /// The joint, if one is to blame.
     pub joint: Option<JointId>,
+    /// What makes it non-planar.
     pub reason: String,
 }
 

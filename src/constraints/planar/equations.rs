@@ -12,26 +12,41 @@ use nalgebra::Vector2;
 pub enum Row {
     /// One component (`axis` 0 = x, 1 = y) of p_j − p_i = 0: the points coincide.
     Coincident {
+        /// Axis of the component: 0 = x, 1 = y (plane coordinates).
         axis: usize,
+        /// Body i (`None`: the ground).
         i: BodyRef,
+        /// Point on body i, body-fixed, relative to its centre of mass.
         si: Vector2<f64>,
+        /// Body j.
         j: BodyRef,
+        /// Point on body j, body-fixed.
         sj: Vector2<f64>,
     },
     /// (A_i w)ᵀ (p_j − p_i) − offset: the distance of p_j from p_i along a direction w fixed on body i.
     Projection {
+        /// Body i, which carries the direction.
         i: BodyRef,
+        /// Point on body i, body-fixed.
         si: Vector2<f64>,
+        /// Unit direction, body-fixed in body i.
         w: Vector2<f64>,
+        /// Body j.
         j: BodyRef,
+        /// Point on body j, body-fixed.
         sj: Vector2<f64>,
+        /// Subtracted from the projection, m.
         offset: f64,
     },
     /// σ·(φ_j − φ_i) + offset: a relative rotation.
     Angle {
+        /// Body i.
         i: BodyRef,
+        /// Body j.
         j: BodyRef,
+        /// ±1: the joint axis · n.
         sigma: f64,
+        /// Added, rad.
         offset: f64,
     },
     /// Σ cₖ·(row k): a linear combination (mimic: q_f − m·q_l − off).
@@ -43,6 +58,7 @@ pub enum Row {
 /// The value of a row at a configuration, with its Jacobian entries (column, value).
 #[derive(Debug, Clone, Default)]
 pub struct RowValue {
+    /// φ, m or rad.
     pub phi: f64,
     /// Jacobian entries; the same column may appear twice (a body on both sides), they add.
     pub jac: Vec<(usize, f64)>,
@@ -183,18 +199,28 @@ pub fn coordinate_row(coord: &Coordinate) -> Row {
 pub enum Coordinate {
     /// θ = offset + σ(φ_j − φ_i).
     Angle {
+        /// Parent-side body.
         i: BodyRef,
+        /// Child-side body.
         j: BodyRef,
+        /// ±1: the joint axis · n.
         sigma: f64,
+        /// The joint angle where φ_i = φ_j = 0 (the URDF configuration), rad.
         offset: f64,
     },
     /// d = offset + (A_i u)ᵀ(p_j − p_i).
     Slide {
+        /// Parent-side body, which carries the axis.
         i: BodyRef,
+        /// Joint origin on the parent side, body-fixed.
         si: Vector2<f64>,
+        /// Unit axis, body-fixed in body i.
         u: Vector2<f64>,
+        /// Child-side body.
         j: BodyRef,
+        /// Joint origin on the child side, body-fixed.
         sj: Vector2<f64>,
+        /// Added to the projection, m.
         offset: f64,
     },
 }

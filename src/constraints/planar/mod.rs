@@ -22,15 +22,20 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 /// An orthonormal basis (e1, e2, n) of the mechanism's plane, in world coordinates.
 #[derive(Debug, Clone, Copy)]
 pub struct PlaneFrame {
+    /// First in-plane axis.
     pub e1: Vector3<f64>,
+    /// Second in-plane axis, n × e1.
     pub e2: Vector3<f64>,
+    /// The plane normal: the common direction of the revolute axes.
     pub n: Vector3<f64>,
 }
 
 impl PlaneFrame {
+    /// In-plane components (e1·v, e2·v) of a world vector; the part along n is dropped.
     pub fn to_plane(&self, v: &Vector3<f64>) -> Vector2<f64> {
         Vector2::new(self.e1.dot(v), self.e2.dot(v))
     }
+    /// The world vector of in-plane components.
     pub fn to_world(&self, v: &Vector2<f64>) -> Vector3<f64> {
         self.e1 * v.x + self.e2 * v.y
     }
@@ -39,7 +44,9 @@ impl PlaneFrame {
 /// A moving body: a link other than the root.
 #[derive(Debug, Clone)]
 pub struct PlanarBody {
+    /// The link it models.
     pub link: LinkId,
+    /// Mass, kg.
     pub mass: f64,
     /// Moment of inertia about the axis n through the centre of mass.
     pub inertia: f64,
@@ -65,11 +72,15 @@ impl PlanarBody {
 /// A joint's place in the planar model.
 #[derive(Debug, Clone)]
 pub struct PlanarJoint {
+    /// The mechanism joint.
     pub joint: JointId,
+    /// Its type.
     pub kind: JointKind,
     /// Rows of the joint's own equations in λ (drivers and mimic rows are separate).
     pub rows: RowRange,
+    /// The parent link's body (`None`: the ground).
     pub parent: BodyRef,
+    /// The child link's body.
     pub child: BodyRef,
     /// Joint origin on the parent, body-fixed (relative to the parent's centre of mass; for the
     /// ground, in plane coordinates).
@@ -87,7 +98,9 @@ pub struct PlanarJoint {
 /// The planar constraint model of a mechanism with its drivers.
 #[derive(Debug, Clone)]
 pub struct PlanarModel {
+    /// The plane of motion.
     pub frame: PlaneFrame,
+    /// The moving bodies, in coordinate order: body b owns q[3b..3b+3] = (x, y, φ).
     pub bodies: Vec<PlanarBody>,
     /// Body of each link (`None` for the root).
     pub body_of_link: Vec<BodyRef>,
@@ -97,6 +110,7 @@ pub struct PlanarModel {
     pub rows: Vec<Row>,
     /// Rows of `<mimic>` constraints: (follower joint, row).
     pub mimic_rows: Vec<(JointId, usize)>,
+    /// The driver rows, one per driven joint.
     pub drivers: Vec<DriverRow>,
     /// Characteristic length: the largest distance of a centre of mass or joint point from its
     /// reference.

@@ -14,13 +14,16 @@ pub struct Node {
     pub start: usize,
     /// Byte offset just past its last character.
     pub end: usize,
+    /// What sort of value, with its children.
     pub kind: Kind,
 }
 
+/// The shape of a [`Node`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum Kind {
     /// A string, number, boolean or null.
     Scalar,
+    /// Items in text order.
     Array(Vec<Node>),
     /// Members in text order; duplicate keys are kept, so the caller can reject them.
     Object(Vec<Member>),
@@ -33,13 +36,16 @@ pub struct Member {
     pub key: String,
     /// Byte offset of the key's opening quote.
     pub key_start: usize,
+    /// The member's value.
     pub value: Node,
 }
 
 /// One step of a path from the root: an object key or an array index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Step<'a> {
+    /// An object member, by key.
     Key(&'a str),
+    /// An array item, by index from 0.
     Index(usize),
 }
 
