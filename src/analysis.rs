@@ -99,8 +99,8 @@ pub struct Analysis<'s> {
 }
 
 impl<'s> Analysis<'s> {
-    /// A workspace for `scene`, allocated once; solve its samples with [`Self::run`] (or one at a time
-    /// with [`Self::sample`]). One per thread: a sweep shares the scene, not the workspace.
+    /// A workspace for `scene`, allocated once; solve its samples with [`Self::run`] (or one at a
+    /// time with [`Self::sample`]). One per thread: a sweep shares the scene, not the workspace.
     pub fn new(scene: &'s Scene) -> Self {
         let model = scene.model.as_ref();
         Self {

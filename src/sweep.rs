@@ -12,19 +12,25 @@
 //! A case whose analysis has no solution at some sample (the exit-3 kind) becomes a row with the
 //! reason; it does not stop the sweep. Bad input (the exit-2 kind) stops it.
 //!
-//! ```no_run
+//! ```
+//! use std::path::Path;
 //! use tribo::analysis::Options;
 //! use tribo::scene::ModelChoice;
 //! use tribo::sweep::{run, SweepSpec};
-//! let mechanism = tribo::urdf::read_urdf("robots/slider_crank.urdf".as_ref())?;
-//! let scenario = tribo::scenario::read::read_scenario("robots/slider_crank.json".as_ref())?;
-//! let spec: SweepSpec = "mu=0.05:0.5:10".parse().map_err(tribo::Error::input)?;
-//! let sweep = run(&mechanism, &scenario, &spec, ModelChoice::Auto, &Options::default(), None, &|| {})?;
+//! let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+//! let mechanism = tribo::urdf::read_urdf(&robots.join("slider_crank.urdf"))?;
+//! let scenario = tribo::scenario::read::read_scenario(&robots.join("slider_crank.json"))?;
+//! let spec: SweepSpec = "mu=0.05:0.3:6".parse().map_err(tribo::Error::input)?;
+//! let opts = Options::default();
+//! let sweep = run(&mechanism, &scenario, &spec, ModelChoice::Auto, &opts, None, &|| {})?;
+//! assert_eq!((sweep.cases.len(), sweep.failures()), (6, 0));
+//! let mut last_loss = 0.0;
 //! for case in &sweep.cases {
-//!     match &case.outcome {
-//!         Ok(s) => println!("{}: {:.1} N·m", case.label, s.peak_drive_effort),
-//!         Err(why) => println!("{}: failed: {why}", case.label),
-//!     }
+//!     let figures = case.outcome.as_ref().expect("the slider-crank does not lock below μ = 0.3");
+//!     println!("{}: peak {:.1} N·m", case.label, figures.peak_drive_effort);
+//!     // More friction, more power lost in the joints.
+//!     assert!(figures.mean_friction_power > last_loss);
+//!     last_loss = figures.mean_friction_power;
 //! }
 //! # Ok::<(), tribo::Error>(())
 //! ```

@@ -50,11 +50,11 @@ pub struct DriverRow {
 /// map λ to the joint's load vector y (whose meaning the law defines).
 #[derive(Debug, Clone, Default)]
 pub struct FrictionGeometry {
-    /// The generalized force (length nv) of a unit friction torque/force on the child about/along the
-    /// joint axis, with the opposite one on the parent.
+    /// The generalized force (length nv) of a unit friction torque/force on the child
+    /// about/along the joint axis, with the opposite one on the parent.
     pub dir: SparseVec,
-    /// y = (load[i]·λ)ᵢ: the joint's load vector as the [`LoadLaw`] defines it (e.g. the in-plane
-    /// reaction components of a journal).
+    /// yᵢ = `load[i]`·λ: the joint's load vector as the [`LoadLaw`] defines it (e.g. the
+    /// in-plane reaction components of a journal).
     pub load: Vec<SparseVec>,
 }
 
@@ -81,7 +81,8 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     fn name(&self) -> &'static str;
     /// Number of position coordinates (3 per body planar; 7 spatial: position and unit quaternion).
     fn nq(&self) -> usize;
-    /// Number of velocity coordinates (3 per body planar; 6 spatial: velocity and body angular velocity).
+    /// Number of velocity coordinates (3 per body planar; 6 spatial: velocity and body angular
+    /// velocity).
     fn nv(&self) -> usize;
     /// Number of constraint rows, drivers included.
     fn m(&self) -> usize;

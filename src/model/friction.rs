@@ -31,9 +31,9 @@ pub struct Sourced<T> {
     pub source: ValueSource,
 }
 
-/// The parsed `<tribo:friction>` of one joint (contract §1.1), with geometry-derived values resolved.
-/// Lengths in m, torques in N·m, forces in N, velocities in rad/s or m/s. The scene turns it into a
-/// [`crate::friction::LoadLaw`] for the samples.
+/// The parsed `<tribo:friction>` of one joint (contract §1.1), with the values derived from
+/// geometry resolved. Lengths in m, torques in N·m, forces in N, velocities in rad/s or m/s. The
+/// scene turns it into a [`crate::friction::LoadLaw`] for the samples.
 #[derive(Debug, Clone)]
 pub struct FrictionSpec {
     /// Coulomb coefficient μ ≥ 0.

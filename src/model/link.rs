@@ -15,7 +15,8 @@ pub struct Link {
     /// Inertia tensor about the centre of mass, in the link frame's axes (already rotated from the
     /// `<inertial><origin rpy>` frame).
     pub inertia: Matrix3<f64>,
-    /// The `<collision>` shapes, which may give a joint's pin radius or reaction arm (contract §1.1).
+    /// The `<collision>` shapes, which may give a joint's pin radius or reaction arm
+    /// (contract §1.1).
     pub collisions: Vec<Collision>,
     /// Position of the `<link>` element.
     pub pos: Pos,

@@ -169,7 +169,8 @@ pub struct Summary {
     pub total_iterations: usize,
     /// Wall time spent solving, s, without reading input or writing output.
     pub solve_seconds: f64,
-    /// Warnings about the whole analysis (redundant constraints, out-of-plane loads, skipped samples).
+    /// Warnings about the whole analysis (redundant constraints, out-of-plane loads, skipped
+    /// samples).
     #[serde(deserialize_with = "deserialize_warnings")]
     #[schemars(with = "Vec<WarningDoc>")]
     pub warnings: Vec<Warning>,

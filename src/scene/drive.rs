@@ -94,9 +94,10 @@ fn check_dim(q: &Quantity, kind: JointKind, speed: bool, what: &str, named: &Nam
 }
 
 impl Schedule {
-    /// Resolves the scenario's drive against the mechanism: checks that every driven joint exists, can
-    /// be driven, and that the units fit its kind; differentiates a trajectory's positions where it gives
-    /// no `J.vel` or `J.acc` columns (see [`differentiate`]).
+    /// Resolves the scenario's drive against the mechanism: checks that every driven joint
+    /// exists, can be driven, and that the units fit its kind. Where a trajectory has no `J.vel`
+    /// or `J.acc` columns, its positions are differentiated (parabolas through three neighbouring
+    /// samples, second-order accurate).
     pub fn new(mech: &Mechanism, scenario: &Scenario) -> Result<Schedule> {
         match &scenario.drive {
             Drive::Constant {

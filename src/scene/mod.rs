@@ -85,7 +85,44 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Compiles a mechanism and a scenario.
+    /// Compiles a mechanism and a scenario: resolves the scenario's names (errors point at the
+    /// scenario file), picks the planar model where the mechanism is planar (unless `choice` says
+    /// otherwise), checks that every degree of freedom is driven, and decides which joints'
+    /// friction depends on the loads. Meshes are looked up with the default
+    /// [`GeometryOptions`]; see [`Scene::with_geometry`].
+    ///
+    /// A scene is immutable and shared: any number of [`Analysis`](crate::analysis::Analysis)
+    /// workspaces (one per thread) solve its samples. The three methods solve the same equations:
+    /// they agree to the tolerance, and Newton, warm-started from the previous samples, needs fewer
+    /// iterations than the conventional fixed point.
+    ///
+    /// ```
+    /// use std::path::Path;
+    /// use tribo::analysis::{Analysis, Options};
+    /// use tribo::scene::{ModelChoice, Scene};
+    /// use tribo::solve::Method;
+    ///
+    /// let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/slider_crank.urdf");
+    /// let mechanism = tribo::urdf::read_urdf(&urdf)?;
+    /// // A constant 5 kN on the piston instead of the shipped pressure trace.
+    /// let text = r#"{"schema": "tribo.scenario/1", "gravity": [0, -9.80665, 0],
+    ///     "drive": {"joint": "crank_joint", "speed": "2000rpm", "step": "10deg", "steps": 36},
+    ///     "loads": [{"link": "piston", "force": [-5000, 0, 0]}]}"#;
+    /// let scenario = tribo::scenario::read::parse_scenario(text, Path::new("scenario.json"))?;
+    /// let scene = Scene::new(mechanism, &scenario, ModelChoice::Auto)?;
+    /// assert!(scene.needs_iteration()); // friction in the passive joints of the loop
+    ///
+    /// let run = |method| Analysis::new(&scene).run(&Options { method, ..Options::default() });
+    /// let newton = run(Method::Newton)?;
+    /// let (paper, fixed) = (run(Method::Paper)?, run(Method::FixedPoint)?);
+    /// let crank = |s: &tribo::report::Step| s.drive_efforts.0[0].1; // N·m
+    /// for ((n, p), f) in newton.steps.iter().zip(&paper.steps).zip(&fixed.steps) {
+    ///     let close = |t: f64| (t - crank(n)).abs() <= 1e-6 * crank(n).abs().max(1.0);
+    ///     assert!(close(crank(p)) && close(crank(f)) && n.residual <= 1e-10);
+    /// }
+    /// assert!(newton.summary.total_iterations < fixed.summary.total_iterations);
+    /// # Ok::<(), tribo::Error>(())
+    /// ```
     pub fn new(mechanism: Mechanism, scenario: &Scenario, choice: ModelChoice) -> Result<Scene> {
         Self::with_geometry(mechanism, scenario, choice, &GeometryOptions::default())
     }

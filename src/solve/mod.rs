@@ -9,8 +9,8 @@
 //! with one term per joint with load-dependent friction: dₖ the generalized force of a unit
 //! friction magnitude (its sign from the relative velocity), Lₖ the map from λ to the joint's load,
 //! hₖ the law, cₖ the load-independent part. Three methods solve it:
-//! [`fixed_point`] (the conventional eq. 14), [`paper`] (eq. 15, friction moved into the matrix as
-//! a secant A(λ)), [`newton`] (the exact tangent, quadratic also for non-homogeneous laws).
+//! `fixed_point.rs` (the conventional eq. 14), `paper.rs` (eq. 15, friction moved into the matrix
+//! as a secant A(λ)), `newton.rs` (the exact tangent, quadratic also for non-homogeneous laws).
 
 mod augmented;
 mod fixed_point;

@@ -2,10 +2,10 @@
 //!
 //! urdf-rs reads the standard model; roxmltree reads the same text for the extension tags and for
 //! the position of every element, so that each message reads `file:line:col: what is wrong`.
-//! The XML tree is checked first ([`check`], [`tags`]), because urdf-rs reports its errors without
-//! positions and silently drops tokens that are not numbers. Then links and joints are built
-//! ([`build`]), the joint graph is checked ([`topology`]) and the friction parameters a tag leaves
-//! out are derived from collision geometry ([`geometry`]).
+//! The XML tree is checked first (`check.rs`, `tags.rs`), because urdf-rs reports its errors
+//! without positions and silently drops tokens that are not numbers. Then links and joints are
+//! built (`build.rs`), the joint graph is checked (`topology.rs`) and the friction parameters a tag
+//! leaves out are derived from collision geometry (`geometry.rs`).
 
 mod build;
 mod check;
