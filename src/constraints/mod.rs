@@ -41,7 +41,7 @@ impl RowRange {
 pub struct DriverRow {
     /// The driven joint.
     pub joint: JointId,
-    /// Its row in φ and λ; its multiplier is (minus) the drive effort.
+    /// Its row in φ and λ; the drive effort is `−λ[row]`.
     pub row: usize,
 }
 
@@ -79,7 +79,8 @@ pub struct LinkMotion {
 pub trait Model: std::fmt::Debug + Send + Sync {
     /// "planar" or "spatial", as in the report.
     fn name(&self) -> &'static str;
-    /// Number of position coordinates (3 per body planar; 7 spatial: position and unit quaternion).
+    /// Number of position coordinates: 3 per body (planar); 7 per body, position and unit
+    /// quaternion, plus a branch hint per revolute or continuous joint (spatial).
     fn nq(&self) -> usize;
     /// Number of velocity coordinates (3 per body planar; 6 spatial: velocity and body angular
     /// velocity).

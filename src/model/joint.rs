@@ -82,7 +82,7 @@ pub struct Joint {
 /// URDF `<mimic>`: q = multiplier·q_leader + offset.
 #[derive(Debug, Clone)]
 pub struct Mimic {
-    /// The name of the leader joint, as written (resolved when the constraints are built).
+    /// The name of the leader joint, as written (checked by the importer).
     pub leader: String,
     /// The factor on the leader's position (dimensionless for joints of the same kind).
     pub multiplier: f64,

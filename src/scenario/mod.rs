@@ -84,7 +84,7 @@ pub struct TrajectoryColumn {
     pub position: Vec<f64>,
     /// `J.vel` if given, rad/s or m/s; otherwise the scene differentiates the positions.
     pub velocity: Option<Vec<f64>>,
-    /// `J.acc` if given, rad/s² or m/s²; otherwise the scene differentiates.
+    /// `J.acc` if given, rad/s² or m/s²; otherwise the scene differentiates the velocities.
     pub acceleration: Option<Vec<f64>>,
 }
 
