@@ -83,6 +83,12 @@ struct Equations {
 }
 
 /// Per-scene workspace.
+///
+/// The [`Scene`] holds what every sample shares; an `Analysis` holds what one sample computes and
+/// the next reuses: the assembled configuration (the starting guess of the next assembly), the
+/// factorisations, and the multipliers of the last samples, extrapolated into Newton's warm start.
+/// Build one per thread with [`Analysis::new`] and consume it with [`Analysis::run`]; the
+/// [`Scene::new`] example compares the three methods.
 pub struct Analysis<'s> {
     scene: &'s Scene,
     /// Kinematic state of the last sample solved: positions, velocities, accelerations, φ_q.

@@ -92,6 +92,13 @@
 //! let json = report.to_json();
 //! assert_eq!(json["schema"], "tribo.report/1");
 //! assert_eq!(json["steps"][0]["joints"]["piston_pin"]["force"].as_array().unwrap().len(), 3);
+//!
+//! // Bad input is an error that points at the offending text, with the contract's exit code 2.
+//! let text = r#"<robot name="r"><link name="a"/><link name="b"/>
+//!   <joint name="j" type="hinge"><parent link="a"/><child link="b"/></joint></robot>"#;
+//! let err = tribo::urdf::parse_urdf(text, Path::new("bad.urdf")).unwrap_err();
+//! assert!(err.to_string().starts_with("bad.urdf:2:19: unknown joint type 'hinge'"), "{err}");
+//! assert_eq!(err.exit_code(), 2);
 //! # Ok::<(), tribo::Error>(())
 //! ```
 //!

@@ -86,6 +86,11 @@ impl<T> Ordered<T> {
 }
 
 /// The report of one analysis (contract §4; `to_json` adds the `schema` tag).
+///
+/// Made by [`Analysis::run`](crate::analysis::Analysis::run) (see the
+/// [crate example](crate#example)); [`Report::to_json`] gives the contract's document,
+/// [`write_csv`] and [`write_table`] the other formats. A report read back with serde_json (a
+/// baseline for [`compare`]) keeps the joints' order.
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 pub struct Report {
     /// `"planar"` or `"spatial"`: the constraint model used.
