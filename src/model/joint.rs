@@ -46,8 +46,8 @@ impl JointKind {
 }
 
 /// A joint between a parent and a child link: a URDF `<joint>` (tree) or a `<tribo:loop_joint>`.
-/// Reactions, friction and relative velocities in the report are those of the child with respect to
-/// the parent, as in the contract §4.
+/// In the report (contract §4) its reaction is exerted by the parent on the child, its friction
+/// acts on the child, and its relative velocity is the child's relative to the parent's.
 #[derive(Debug, Clone)]
 pub struct Joint {
     /// The URDF name, as the report's `joints` keys it.

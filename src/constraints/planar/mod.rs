@@ -100,7 +100,7 @@ pub struct PlanarJoint {
 pub struct PlanarModel {
     /// The plane of motion.
     pub frame: PlaneFrame,
-    /// The moving bodies, in coordinate order: body b owns q[3b..3b+3] = (x, y, φ).
+    /// The moving bodies, in coordinate order: body b owns `q[3b..3b+3]` = (x, y, φ).
     pub bodies: Vec<PlanarBody>,
     /// Body of each link (`None` for the root).
     pub body_of_link: Vec<BodyRef>,
