@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::friction;
 use crate::kinematics::{AssemblyFailure, DriveTargets, Kinematics};
 use crate::model::JointKind;
-use crate::report::{JointResult, LinkState, Report, Step, Summary};
+use crate::report::{Dynamics, JointResult, LinkState, Report, Step, Summary};
 use crate::scenario::TableAxis;
 use crate::scene::{AppliedLoad, ForceKind, Scene, Warning};
 use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem};
@@ -290,15 +290,20 @@ impl<'s> Analysis<'s> {
             lambda += delta;
         }
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
-        let solution = solve::solve(
-            &problem,
-            opts.method,
-            opts.criterion,
-            warm,
-            &mut self.kin.lu,
-            &mut self.solver,
-            &mut lambda,
-        );
+        // A fully driven tree takes its O(n) pass without iteration (`solve::tree`).
+        let solution =
+            match solve::tree::solve(&problem, &mut self.kin.lu, &mut self.solver, &mut lambda) {
+                Some(s) => Ok(s),
+                None => solve::solve(
+                    &problem,
+                    opts.method,
+                    opts.criterion,
+                    warm,
+                    &mut self.kin.lu,
+                    &mut self.solver,
+                    &mut lambda,
+                ),
+            };
         let solution = match solution {
             Ok(s) => s,
             // Past self-locking Newton finds no solution rather than a singular matrix: say which
@@ -606,6 +611,10 @@ impl<'s> Analysis<'s> {
             }
             on_sample(k);
         }
+        let dynamics = Dynamics::of(
+            self.kin.lu.tree().map_or(0, |t| t.fast_samples),
+            steps.len(),
+        );
         let report = Report {
             model: self.model().name().into(),
             method: opts.method.name().into(),
@@ -615,6 +624,7 @@ impl<'s> Analysis<'s> {
                 total_iterations: total,
                 solve_seconds,
                 warnings,
+                dynamics,
             },
         };
         Ok((report, failures))

@@ -320,6 +320,46 @@ fn assert_report_structure(report: &Value, method: &str, joints: &[String], samp
     assert_no_null(report, "report");
 }
 
+/// A fully driven tree (the shipped arm) takes the fast path under every method: the report says
+/// so (extension `summary.dynamics`) and no sample iterates; a mechanism with loops does not.
+#[test]
+fn a_fully_driven_tree_takes_the_fast_path() {
+    for method in ["newton", "paper", "fixed-point"] {
+        let report = json(&ok([
+            "analyse",
+            &robot("arm6.urdf"),
+            "--scenario",
+            &robot("arm6.json"),
+            "--format",
+            "json",
+            "--method",
+            method,
+        ]));
+        assert_eq!(report["model"], "spatial");
+        assert_eq!(report["method"], method);
+        assert_eq!(report["summary"]["dynamics"], "tree", "{method}");
+        assert_eq!(report["summary"]["total_iterations"], 0, "{method}");
+        let steps = report["steps"].as_array().unwrap();
+        assert_eq!(steps.len(), 101);
+        // Friction is on, and the efforts include it.
+        let moving = &steps[50];
+        let f = num(&moving["joints"]["elbow"]["friction"]);
+        assert!(f != 0.0);
+        let with = num(&moving["drive_efforts"]["elbow"]);
+        let without = num(&moving["frictionless_drive_efforts"]["elbow"]);
+        assert!((with - (without - f)).abs() <= 1e-9 * with.abs().max(1.0));
+    }
+    let looped = json(&ok([
+        "analyse",
+        &robot("rsur.urdf"),
+        "--scenario",
+        &robot("rsur.json"),
+        "--format",
+        "json",
+    ]));
+    assert!(looped["summary"].get("dynamics").is_none());
+}
+
 #[test]
 fn json_report_has_the_contract_structure() {
     let report = slider_crank_report(&["--format", "json"]);

@@ -118,7 +118,14 @@ fn real_reports_validate_against_the_report_schema() {
                 "3",
             ],
         ),
+        // A fully driven tree: the extension `summary.dynamics`.
+        analyse(
+            dir.path(),
+            &[&r("arm6.urdf"), "--scenario", &r("arm6.json")],
+        ),
     ];
+    assert_eq!(reports[5]["summary"]["dynamics"], "tree");
+    assert!(reports[0]["summary"].get("dynamics").is_none());
     assert!(reports[1]["steps"][0]["links"].is_object());
     assert!(!reports[4]["summary"]["warnings"]
         .as_array()
@@ -143,6 +150,9 @@ fn real_reports_validate_against_the_report_schema() {
     assert!(!validator.is_valid(&bad));
     let mut bad = reports[0].clone();
     bad["steps"][3]["drive_efforts"]["crank_joint"] = "400 N·m".into();
+    assert!(!validator.is_valid(&bad));
+    let mut bad = reports[5].clone();
+    bad["summary"]["dynamics"] = "fast".into();
     assert!(!validator.is_valid(&bad));
 }
 

@@ -1,6 +1,7 @@
-//! Generated mechanisms for benchmarks and scaling tests: an inline N-cylinder engine and a planar
-//! chain of N four-bar loops, both with friction in every joint, as URDF text (so that they go
-//! through the same importer as a user's file) with a matching scenario.
+//! Generated mechanisms for benchmarks and scaling tests: an inline N-cylinder engine, a planar
+//! chain of N four-bar loops and a spatial serial chain of N bodies (a fully driven tree), all with
+//! friction in every joint, as URDF text (so that they go through the same importer as a user's
+//! file) with a matching scenario.
 
 use crate::error::Result;
 use crate::scenario::Scenario;
@@ -239,5 +240,84 @@ pub fn four_bar_chain(n: usize, mu: f64) -> Generated {
         name: format!("chain_{n}"),
         urdf: u,
         scenario: scenario("crank_joint", 120.0, 36, loads),
+    }
+}
+
+/// A spatial serial chain of `n` bodies: revolute joints 0.1 m apart along each link's z, their
+/// axes cycling through z, y and x (so the chain is not planar), 1 kg links with box inertias,
+/// μ = `mu` with 1 cm pins, 5 mm thrust radius and 3 cm bearing span in every joint, gravity
+/// along −z and 10 N on the tip. Every joint is driven by a trajectory (36 samples over 1 s,
+/// qᵢ = 0.3·sin(2πt + i) rad with exact rates): a fully driven tree, which takes the tree's fast
+/// path ([`crate::solve::tree`]).
+pub fn serial_chain(n: usize, mu: f64) -> Generated {
+    use crate::scenario::{Drive, Named, Trajectory, TrajectoryColumn};
+    let mut u = String::new();
+    let _ = write!(
+        u,
+        r#"<robot name="serial_{n}" xmlns:tribo="urn:tribo:urdf:1"><link name="base"/>"#
+    );
+    let axes = ["0 0 1", "0 1 0", "1 0 0"];
+    for i in 0..n {
+        let _ = write!(
+            u,
+            r#"<link name="l{i}"><inertial><origin xyz="0 0 0.05"/><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.0004"/></inertial></link>"#
+        );
+        let parent = if i == 0 {
+            "base".to_string()
+        } else {
+            format!("l{}", i - 1)
+        };
+        let z = if i == 0 { 0.0 } else { 0.1 };
+        let _ = write!(
+            u,
+            r#"<joint name="j{i}" type="continuous"><parent link="{parent}"/><child link="l{i}"/><origin xyz="0 0 {z}"/><axis xyz="{}"/><tribo:friction mu="{mu}" pin_radius="0.01" thrust_radius="0.005" bending_arm="0.03"/></joint>"#,
+            axes[i % 3]
+        );
+        u.push('\n');
+    }
+    u.push_str("</robot>");
+    let samples = 36;
+    let time: Vec<f64> = (0..samples).map(|k| k as f64 / samples as f64).collect();
+    let w = std::f64::consts::TAU;
+    let columns = (0..n)
+        .map(|i| {
+            let phase = |t: f64| w * t + i as f64;
+            TrajectoryColumn {
+                joint: Named {
+                    name: format!("j{i}"),
+                    pos: None,
+                },
+                position: time.iter().map(|&t| 0.3 * phase(t).sin()).collect(),
+                velocity: Some(time.iter().map(|&t| 0.3 * w * phase(t).cos()).collect()),
+                acceleration: Some(
+                    time.iter()
+                        .map(|&t| -0.3 * w * w * phase(t).sin())
+                        .collect(),
+                ),
+            }
+        })
+        .collect();
+    let loads = vec![crate::scenario::Load::Force {
+        link: Named {
+            name: format!("l{}", n - 1),
+            pos: None,
+        },
+        point: nalgebra::Vector3::new(0.0, 0.0, 0.1),
+        force: crate::scenario::ForceValue::Constant(nalgebra::Vector3::new(10.0, 0.0, 0.0)),
+    }];
+    Generated {
+        name: format!("serial_{n}"),
+        urdf: u,
+        scenario: Scenario {
+            gravity: nalgebra::Vector3::new(0.0, 0.0, -9.80665),
+            drive: Drive::Trajectory(Trajectory {
+                file: format!("serial_{n}.csv").into(),
+                time,
+                columns,
+                pos: None,
+            }),
+            loads,
+            source: None,
+        },
     }
 }

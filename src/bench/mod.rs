@@ -12,4 +12,4 @@ pub mod scaling;
 pub mod targets;
 pub mod timing;
 
-pub use timing::{time_analysis, Timing};
+pub use timing::{time_analysis, time_general, Timing};

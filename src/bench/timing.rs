@@ -21,12 +21,25 @@ pub struct Timing {
 /// median time per sample: the samples solved one after the other in a fresh workspace, as
 /// `tribo analyse` does, timed around the whole loop (the report rows are not built).
 pub fn time_analysis(scene: &Scene, opts: &Options, min_seconds: f64) -> Result<Timing> {
+    time_with(scene, opts, min_seconds, false)
+}
+
+/// As [`time_analysis`], on the general path even for a fully driven tree (dense or sparse LU of
+/// the whole system and the friction solve of `opts.method`): what the tree's fast path saves.
+pub fn time_general(scene: &Scene, opts: &Options, min_seconds: f64) -> Result<Timing> {
+    time_with(scene, opts, min_seconds, true)
+}
+
+fn time_with(scene: &Scene, opts: &Options, min_seconds: f64, general: bool) -> Result<Timing> {
     let mut times = Vec::new();
     let started = Instant::now();
     let mut total_iterations = 0;
     let samples = scene.schedule.samples.len().max(1);
     while times.len() < 3 || started.elapsed().as_secs_f64() < min_seconds {
         let mut analysis = Analysis::new(scene);
+        if general {
+            analysis.kin.without_tree();
+        }
         let t = Instant::now();
         let mut iterations = 0;
         for k in 0..scene.schedule.samples.len() {

@@ -9,6 +9,7 @@
 pub mod jacobian;
 pub mod planar;
 pub mod spatial;
+pub mod tree;
 
 pub use jacobian::{ConstraintEval, Jacobian, SparseVec};
 
@@ -37,6 +38,23 @@ impl RowRange {
 pub struct DriverRow {
     pub joint: JointId,
     pub row: usize,
+}
+
+/// One joint of a tree-structured model ([`Model::tree_blocks`]): its rows, square against the
+/// velocity coordinates of its child body, and the coordinates of its parent body. Ordered parents
+/// before children, the blocks make φ_q block lower triangular (each joint's rows touch only its
+/// child and its parent), so that φ_q and φ_qᵀ solve by a forward and a backward pass over the
+/// tree ([`crate::linalg::TreeLu`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TreeBlock {
+    /// The mechanism joint.
+    pub joint: JointId,
+    /// Its constraint rows: its own equations, then its driver; as many as `child` has coordinates.
+    pub rows: Vec<usize>,
+    /// Velocity coordinates of the child body.
+    pub child: std::ops::Range<usize>,
+    /// Velocity coordinates of the parent body (`None` for the ground).
+    pub parent: Option<std::ops::Range<usize>>,
 }
 
 /// The geometry of one joint's friction at a configuration: the generalized force of a unit
@@ -147,4 +165,11 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     fn link_motions(&self, q: &[f64], v: &[f64], vdot: &[f64]) -> Vec<(LinkId, LinkMotion)>;
     /// Components of a world vector the model cannot represent (out of the plane), for warnings.
     fn out_of_model(&self, v: &Vector3<f64>) -> f64;
+    /// The model as a tree of square blocks, parents before children, when it is one: every
+    /// moving body the child of exactly one joint, no loop joint, no `<mimic>` row, and every
+    /// joint's rows with its driver as many as its child has velocity coordinates (so every
+    /// freedom is driven). `None` otherwise, and by default.
+    fn tree_blocks(&self) -> Option<Vec<TreeBlock>> {
+        None
+    }
 }

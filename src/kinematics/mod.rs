@@ -95,6 +95,9 @@ impl Kinematics {
             // Redundant constraints take the dense QR path.
             lu: if m > nv {
                 Factorization::Dense(Lu::new(nv))
+            } else if let Some(blocks) = model.tree_blocks() {
+                // A fully driven tree: O(n) block elimination (see `linalg::TreeLu`).
+                Factorization::Tree(Box::new(crate::linalg::TreeLu::new(blocks, nv)))
             } else {
                 Factorization::for_size(nv)
             },
@@ -105,6 +108,14 @@ impl Kinematics {
             q_old: DVector::zeros(model.nq()),
             zero: DVector::zeros(nv),
             length_scale: model.length_scale(),
+        }
+    }
+
+    /// Gives up the tree factorisation of a fully driven tree for the general one (dense or
+    /// sparse LU), so that the dynamics take the general path too: for comparing the two paths.
+    pub fn without_tree(&mut self) {
+        if matches!(self.lu, Factorization::Tree(_)) {
+            self.lu = Factorization::for_size(self.eval.jac.ncols);
         }
     }
 

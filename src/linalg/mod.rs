@@ -1,12 +1,15 @@
 //! Linear solvers for the per-sample systems: a small dense LU for small mechanisms, faer's sparse
 //! LU (its symbolic analysis reused while the pattern stays the same) for large ones, chosen by
-//! size ([`Factorization::for_size`]).
+//! size ([`Factorization::for_size`]), and a block elimination over the tree for a fully driven
+//! tree ([`TreeLu`]).
 
 mod dense;
 mod sparse;
+mod tree;
 
 pub use dense::Lu;
 pub use sparse::SparseLu;
+pub use tree::TreeLu;
 
 use crate::constraints::Jacobian;
 use nalgebra::DVector;
@@ -20,6 +23,9 @@ pub enum Factorization {
     Dense(Lu),
     /// Boxed: large and rarely used.
     Sparse(Box<SparseLu>),
+    /// The block elimination of a fully driven tree's φ_q, O(n) (only for φ_q itself, never for
+    /// the friction-augmented matrix).
+    Tree(Box<TreeLu>),
 }
 
 impl Factorization {
@@ -57,6 +63,7 @@ impl Factorization {
                 }
                 lu.factor()
             }
+            Factorization::Tree(lu) => !transpose && lu.factor(jac),
         }
     }
 
@@ -66,6 +73,7 @@ impl Factorization {
         match self {
             Factorization::Dense(lu) => lu.pivot_ratio,
             Factorization::Sparse(lu) => lu.pivot_ratio,
+            Factorization::Tree(lu) => lu.pivot_ratio,
         }
     }
 
@@ -74,6 +82,7 @@ impl Factorization {
         match self {
             Factorization::Dense(lu) => lu.solve(x),
             Factorization::Sparse(lu) => lu.solve(x, false),
+            Factorization::Tree(lu) => lu.solve(x),
         }
     }
 
@@ -82,6 +91,7 @@ impl Factorization {
         match self {
             Factorization::Dense(lu) => lu.solve_transpose(x),
             Factorization::Sparse(lu) => lu.solve(x, true),
+            Factorization::Tree(lu) => lu.solve_transpose(x),
         }
     }
 
@@ -89,7 +99,23 @@ impl Factorization {
     pub fn dense_mut(&mut self) -> Option<&mut Lu> {
         match self {
             Factorization::Dense(lu) => Some(lu),
-            Factorization::Sparse(_) => None,
+            Factorization::Sparse(_) | Factorization::Tree(_) => None,
+        }
+    }
+
+    /// The tree factorisation, if this is one.
+    pub fn tree(&self) -> Option<&TreeLu> {
+        match self {
+            Factorization::Tree(lu) => Some(lu),
+            _ => None,
+        }
+    }
+
+    /// The tree factorisation, if this is one (the fully driven tree's fast path).
+    pub fn tree_mut(&mut self) -> Option<&mut TreeLu> {
+        match self {
+            Factorization::Tree(lu) => Some(lu),
+            _ => None,
         }
     }
 }

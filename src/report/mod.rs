@@ -151,6 +151,39 @@ pub struct Summary {
     #[serde(deserialize_with = "deserialize_warnings")]
     #[schemars(with = "Vec<WarningDoc>")]
     pub warnings: Vec<Warning>,
+    /// Extension: `tree` when every sample took the fully driven tree's fast path (one backward
+    /// pass, no friction iteration); absent, meaning `general`, otherwise.
+    #[serde(default, skip_serializing_if = "Dynamics::is_general")]
+    pub dynamics: Dynamics,
+}
+
+/// How the dynamics of an analysis were solved (report extension `summary.dynamics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Dynamics {
+    /// A fully driven tree: every sample by one backward pass over the tree, O(n) in the bodies,
+    /// with zero friction iterations (friction at a driven joint changes only its drive effort).
+    Tree,
+    /// The friction solve of `method` on the whole system (loop joints, `<mimic>`, redundant
+    /// constraints).
+    #[default]
+    General,
+}
+
+impl Dynamics {
+    /// The general path (the field is then left out of the report).
+    pub fn is_general(&self) -> bool {
+        *self == Dynamics::General
+    }
+
+    /// `Tree` when every one of `samples` (at least one) took the tree's fast path.
+    pub fn of(fast_samples: usize, samples: usize) -> Self {
+        if samples > 0 && fast_samples >= samples {
+            Dynamics::Tree
+        } else {
+            Dynamics::General
+        }
+    }
 }
 
 /// The JSON form of a [`Warning`], for the schema and for reading reports back.

@@ -72,6 +72,8 @@ pub fn assemble(
             fill(p, lambda, skip, secant, lu.matrix_mut());
             lu.factor_in_place()
         }
+        // φ_q's tree elimination does not apply to the augmented matrix.
+        Factorization::Tree(_) => false,
         Factorization::Sparse(lu) => {
             lu.clear();
             for r in 0..p.jac.nrows() {

@@ -18,6 +18,7 @@ mod low_rank;
 mod newton;
 mod paper;
 mod residual;
+pub mod tree;
 
 pub use residual::relative_residual;
 

@@ -305,4 +305,25 @@ impl Model for PlanarModel {
     fn out_of_model(&self, v: &Vector3<f64>) -> f64 {
         self.frame.n.dot(v)
     }
+
+    /// The joints as 3 × 3 blocks when the model is a fully driven tree.
+    fn tree_blocks(&self) -> Option<Vec<crate::constraints::TreeBlock>> {
+        use crate::constraints::tree::{tree_blocks, JointPlace};
+        let places: Vec<JointPlace> = self
+            .joints
+            .iter()
+            .map(|j| JointPlace {
+                parent: j.parent,
+                child: j.child,
+                rows: j.rows,
+            })
+            .collect();
+        tree_blocks(
+            &places,
+            &self.drivers,
+            !self.mimic_rows.is_empty(),
+            self.bodies.len(),
+            3,
+        )
+    }
 }

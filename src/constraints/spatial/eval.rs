@@ -346,4 +346,8 @@ impl Model for SpatialModel {
     fn out_of_model(&self, _v: &Vector3<f64>) -> f64 {
         0.0
     }
+
+    fn tree_blocks(&self) -> Option<Vec<crate::constraints::TreeBlock>> {
+        self.tree()
+    }
 }

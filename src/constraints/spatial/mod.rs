@@ -28,6 +28,7 @@ mod build;
 mod eval;
 mod redundancy;
 mod rows;
+mod tree;
 
 pub use body::{quat_from_slice, BodyFrame};
 pub use build::build;
