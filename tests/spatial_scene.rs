@@ -166,3 +166,72 @@ fn analyse_the_spatial_robots_from_the_command_line() {
         assert_eq!(report["model"], "spatial");
     }
 }
+
+/// `tribo check --model`: which model it uses and why, as analyse would; with a scenario, which
+/// path the dynamics take.
+#[test]
+fn check_shows_the_model_it_would_use_and_why() {
+    // Planar, chosen automatically, and why.
+    let (ok, out, err) = tribo(&["check", "robots/slider_crank.urdf"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("model: planar, normal [0.000, 0.000, 1.000] (chosen automatically: every revolute axis along the normal, every prismatic axis in the plane)"),
+        "{out}"
+    );
+    // Forced spatial on a planar mechanism: redundant, and the equations named.
+    let (ok, out, err) = tribo(&["check", "robots/slider_crank.urdf", "--model", "spatial"]);
+    assert!(ok, "{err}");
+    for want in [
+        "model: spatial (forced by --model spatial; the mechanism is planar)",
+        "degrees of freedom: 1 (18 coordinates, 20 constraint equations, rank 17, 3 redundant)",
+        "redundant equations (3)",
+    ] {
+        assert!(out.contains(want), "`{want}` missing:\n{out}");
+    }
+    // Forced spatial where auto would choose it anyway: the reason too.
+    let (ok, out, err) = tribo(&["check", "robots/rsur.urdf", "--model", "spatial"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("model: spatial (--model spatial; joint `ball` is spherical)"),
+        "{out}"
+    );
+    // Planar asked of a spatial mechanism: bad input at the joint, as for analyse.
+    let (ok, out, err) = tribo(&["check", "robots/rsur.urdf", "--model", "planar"]);
+    assert!(!ok && out.is_empty(), "{out}");
+    assert!(
+        err.starts_with("robots/rsur.urdf:")
+            && err.contains("--model planar: the mechanism is not planar"),
+        "{err}"
+    );
+    let (ok, _, err2) = tribo(&[
+        "analyse",
+        "robots/rsur.urdf",
+        "--scenario",
+        "robots/rsur.json",
+        "--model",
+        "planar",
+    ]);
+    assert!(!ok);
+    assert_eq!(
+        err.lines().next(),
+        err2.lines().next(),
+        "check and analyse agree"
+    );
+    // With a scenario: the dynamics' path.
+    let (ok, out, err) = tribo(&[
+        "check",
+        "robots/arm6.urdf",
+        "--scenario",
+        "robots/arm6.json",
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("dynamics: tree (a fully driven tree"), "{out}");
+    let (ok, out, err) = tribo(&[
+        "check",
+        "robots/rsur.urdf",
+        "--scenario",
+        "robots/rsur.json",
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("dynamics: general (loop joints"), "{out}");
+}

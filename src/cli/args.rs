@@ -267,6 +267,10 @@ pub struct CheckArgs {
     /// somewhere along the trajectory (the other joints keeping theirs).
     #[arg(long, requires = "scenario")]
     pub critical_friction: bool,
+    /// Constraint model, as for analyse: auto chooses planar when the mechanism is planar; check
+    /// says which model it uses and why.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub model: ModelArg,
     /// Where a ROS package's files are, for `package://NAME/...` mesh paths: NAME=DIR (repeatable).
     #[arg(long, value_name = "NAME=DIR", value_parser = parse_package_path)]
     pub package_path: Vec<(String, PathBuf)>,

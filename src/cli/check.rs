@@ -12,24 +12,25 @@ use std::fmt::Write;
 
 pub fn run(a: &CheckArgs) -> Result<()> {
     let mech = crate::urdf::read_urdf(&a.urdf)?;
-    let mut out = summary(&mech)?;
+    let choice = super::analyse::model_choice(a.model);
+    let geometry = GeometryOptions {
+        package_paths: a.package_path.clone(),
+        ..Default::default()
+    };
+    let mut out = summary_with(&mech, choice, &geometry)?;
     if let Some(path) = &a.scenario {
         let scenario = crate::scenario::read::read_scenario(path)?;
-        let geometry = GeometryOptions {
-            package_paths: a.package_path.clone(),
-            ..Default::default()
-        };
         let critical = if a.critical_friction {
             Some(crate::critical::critical_friction(
                 &mech,
                 &scenario,
-                ModelChoice::Auto,
+                choice,
                 &Default::default(),
             )?)
         } else {
             None
         };
-        let scene = Scene::with_geometry(mech, &scenario, ModelChoice::Auto, &geometry)?;
+        let scene = Scene::with_geometry(mech, &scenario, choice, &geometry)?;
         let _ = writeln!(
             out,
             "\nscenario {}: {} samples, drives {}",
@@ -43,6 +44,7 @@ pub fn run(a: &CheckArgs) -> Result<()> {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+        let _ = writeln!(out, "dynamics: {}", dynamics_path(&scene));
         for w in &scene.warnings {
             let _ = writeln!(out, "warning [{}]: {}", w.code, w.message);
         }
@@ -74,6 +76,23 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     }
     print!("{out}");
     Ok(())
+}
+
+/// Which path the dynamics of the scene take, and why (the report's `summary.dynamics`).
+fn dynamics_path(scene: &Scene) -> String {
+    if scene.model.tree_blocks().is_some() {
+        "tree (a fully driven tree: one backward pass over the joints per sample, no friction iteration)".into()
+    } else {
+        let mech = &scene.mechanism;
+        let why = if mech.joints.iter().any(|j| j.is_loop) {
+            "loop joints"
+        } else if mech.joints.iter().any(|j| j.mimic.is_some()) {
+            "<mimic> joints"
+        } else {
+            "not a fully driven tree"
+        };
+        format!("general ({why}: the friction solve of --method on the whole system)")
+    }
 }
 
 /// The flat-guide law of a prismatic joint with a contact normal from geometry.
@@ -133,11 +152,6 @@ fn source(s: &ValueSource) -> String {
     }
 }
 
-/// The printed summary, with the model chosen automatically (planar when the mechanism is).
-pub fn summary(mech: &Mechanism) -> Result<String> {
-    summary_for(mech, ModelChoice::Auto)
-}
-
 /// One line per redundant equation: its joint and what it constrains.
 fn redundant_rows(mech: &Mechanism, model: &dyn Model, spatial: Option<&SpatialModel>) -> String {
     let r = redundancy(model, &model.q0());
@@ -181,13 +195,10 @@ fn redundant_rows(mech: &Mechanism, model: &dyn Model, spatial: Option<&SpatialM
 }
 
 /// The printed summary with the model `choice` (`--model`): the model and why, degrees of
-/// freedom, redundant equations, bodies, joints with every friction parameter and its source.
-pub fn summary_for(mech: &Mechanism, choice: ModelChoice) -> Result<String> {
-    summary_with(mech, choice, &GeometryOptions::default())
-}
-
-/// [`summary_for`] with where to find mesh files (`--package-path`): the values derived from
-/// meshes and parry (reaction arms, guide contact normals) are shown with their sources.
+/// freedom, redundant equations, bodies, joints with every friction parameter and its source,
+/// with the values derived from meshes and parry (reaction arms, guide contact normals, found
+/// through `--package-path`) shown with their sources. `--model planar` on a mechanism that is not
+/// planar is bad input naming the joint, as for analyse.
 pub fn summary_with(
     mech: &Mechanism,
     choice: ModelChoice,
@@ -203,8 +214,11 @@ pub fn summary_with(
     let (model, free, is_spatial): (String, Box<dyn Model>, bool) = match (&plane, choice) {
         (Ok(frame), ModelChoice::Auto | ModelChoice::Planar) => (
             format!(
-                "planar, normal [{:.3}, {:.3}, {:.3}]",
-                frame.n.x, frame.n.y, frame.n.z
+                "planar, normal [{:.3}, {:.3}, {:.3}] ({}: every revolute axis along the normal, every prismatic axis in the plane)",
+                frame.n.x,
+                frame.n.y,
+                frame.n.z,
+                if choice == ModelChoice::Planar { "--model planar" } else { "chosen automatically" }
             ),
             Box::new(crate::constraints::planar::build(mech, *frame, &[])),
             false,
@@ -214,8 +228,22 @@ pub fn summary_with(
             Box::new(spatial_model.clone()),
             true,
         ),
+        (Err(why), ModelChoice::Planar) => {
+            let message = format!(
+                "--model planar: the mechanism is not planar ({}); use --model spatial or auto",
+                why.reason
+            );
+            let pos = why.joint.and_then(|j| mech.joints[j].pos.clone());
+            return Err(match pos {
+                Some(p) => crate::error::Error::input_at(p, message),
+                None => crate::error::Error::input(message),
+            });
+        }
         (Err(why), _) => (
-            format!("spatial ({})", why.reason),
+            match choice {
+                ModelChoice::Spatial => format!("spatial (--model spatial; {})", why.reason),
+                _ => format!("spatial ({})", why.reason),
+            },
             Box::new(spatial_model.clone()),
             true,
         ),
