@@ -273,3 +273,74 @@ fn mesh_paths_resolve() {
     );
     assert!(GeometryOptions::parse_package_path("nonsense").is_err());
 }
+
+/// A carriage (a 0.12 × 0.06 × 0.04 m box sitting on z = 0) on a prismatic joint along x with a
+/// ±0.4 m stroke, over the given rail collisions.
+fn stroke_urdf(rail: &str) -> String {
+    format!(
+        r#"<?xml version="1.0"?>
+<robot name="stroke" xmlns:tribo="urn:tribo:urdf:1">
+  <link name="rail">{rail}</link>
+  <link name="carriage">
+    <inertial><origin xyz="0 0 0.02"/><mass value="1.0"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
+    <collision><origin xyz="0 0 0.02"/><geometry><box size="0.12 0.06 0.04"/></geometry></collision>
+  </link>
+  <joint name="slide" type="prismatic">
+    <parent link="rail"/><child link="carriage"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-0.4" upper="0.4" effort="100" velocity="1"/>
+    <tribo:friction mu="0.2"/>
+  </joint>
+</robot>
+"#
+    )
+}
+
+fn derive_stroke(rail: &str) -> geometry::DerivedGeometry {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("stroke.urdf");
+    std::fs::write(&path, stroke_urdf(rail)).unwrap();
+    let mut mech = tribo::urdf::read_urdf(&path).unwrap();
+    assert_eq!(mech.joints[0].limits, Some((-0.4, 0.4)));
+    geometry::derive(&mut mech, &GeometryOptions::default()).unwrap()
+}
+
+#[test]
+fn guide_contact_normal_along_the_stroke() {
+    // The rail only beyond x = 0.25: no contact at the reference position, the nearest stroke
+    // sample with one is 0.2 m (the carriage then spans 0.14…0.26 m).
+    let d = derive_stroke(
+        r#"<collision><origin xyz="0.4 0 -0.02"/><geometry><box size="0.3 0.06 0.04"/></geometry></collision>"#,
+    );
+    let n = d.guide_normals[0].as_ref().expect("found along the stroke");
+    assert!((n.normal - Vector3::z()).norm() < 1e-6, "{:?}", n.normal);
+    assert!(
+        n.source.contains("at joint position 0.2000 m"),
+        "{}",
+        n.source
+    );
+    assert!(d.varying_normals.is_empty(), "{:?}", d.varying_normals);
+    // A rail under the reference position and a side wall at the far end: the normal at the
+    // reference (+z) is used, and the change along the stroke (−y at the wall) is noted.
+    let d = derive_stroke(concat!(
+        r#"<collision><origin xyz="0 0 -0.02"/><geometry><box size="0.2 0.06 0.04"/></geometry></collision>"#,
+        r#"<collision><origin xyz="0.4 0.05 0.02"/><geometry><box size="0.2 0.04 0.04"/></geometry></collision>"#
+    ));
+    let n = d.guide_normals[0]
+        .as_ref()
+        .expect("the carriage sits on the rail");
+    assert!((n.normal - Vector3::z()).norm() < 1e-6, "{:?}", n.normal);
+    assert!(!n.source.contains("joint position"), "{}", n.source);
+    assert_eq!(d.varying_normals.len(), 1, "{:?}", d.varying_normals);
+    let note = &d.varying_normals[0];
+    assert!(
+        note.contains("`slide`") && note.contains("[0.000, -1.000, 0.000] at 0.4000 m"),
+        "{note}"
+    );
+    // No contact anywhere along the stroke: no normal.
+    let d = derive_stroke(
+        r#"<collision><origin xyz="0 0 -0.5"/><geometry><box size="0.2 0.06 0.04"/></geometry></collision>"#,
+    );
+    assert!(d.guide_normals[0].is_none());
+}

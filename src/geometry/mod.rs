@@ -9,7 +9,13 @@
 //!   extent of all the child's collision shapes along the axis (meshes by their vertices);
 //! * the **contact normal** of a prismatic guide where both links have collision shapes: parry's
 //!   contact between the parent's and the child's shapes (meshes as their convex hulls) with the
-//!   joint at 0. A contact normal ⊥ the axis makes the joint a *flat guide*: the spatial model then
+//!   joint at its reference position 0, or, where the shapes do not touch there, at the position
+//!   nearest 0 along the stroke (the URDF `<limit>`, sampled at [`STROKE_SAMPLES`] points) where
+//!   they do. The child translates along the axis without turning, so a straight guide's normal
+//!   is the same wherever it touches; where the stroke samples find another normal (a guide whose
+//!   surfaces change along the stroke) the one nearest the reference is used and a note says so,
+//!   since one constant normal is all the model takes. A contact normal ⊥ the axis makes the joint
+//!   a *flat guide*: the spatial model then
 //!   loads its friction with the normal force along that normal and the moment about axis × normal
 //!   (the planar guide law in the plane of the axis and the normal) instead of both normal
 //!   components of a round bore.
@@ -74,6 +80,9 @@ pub struct DerivedGeometry {
     pub guide_normals: Vec<Option<GuideNormal>>,
     /// Values that could not be derived, with why (the analysis goes on without them).
     pub notes: Vec<String>,
+    /// Guides whose contact normal changes along the stroke (the one nearest the reference
+    /// position is used), for the report's warnings.
+    pub varying_normals: Vec<String>,
 }
 
 /// The file a mesh `filename` names, for a URDF at `urdf`.
@@ -267,6 +276,13 @@ fn extent_along(shapes: &[LinkShape], axis: &Vector3<f64>) -> Option<(f64, f64)>
 /// Relative distance (of the link size) within which two shapes count as touching.
 const TOUCH: f64 = 1e-3;
 
+/// Points along a prismatic joint's stroke (its `<limit>`, ends included) at which the guide's
+/// contact is also sought.
+pub const STROKE_SAMPLES: usize = 9;
+
+/// Angle (rad) beyond which two contact normals of one guide count as different.
+const NORMAL_ANGLE: f64 = 1e-3;
+
 /// Derives the reaction arms that need meshes (written into `mech`'s friction parameters) and the
 /// contact normals of prismatic guides. A mesh needed for a reaction arm that cannot be read is an
 /// input error naming the joint; a contact normal that cannot be derived is a note.
@@ -276,6 +292,7 @@ pub fn derive(mech: &mut Mechanism, opts: &GeometryOptions) -> Result<DerivedGeo
     let mut out = DerivedGeometry {
         guide_normals: vec![None; mech.joints.len()],
         notes: Vec::new(),
+        varying_normals: Vec::new(),
     };
     for id in 0..mech.joints.len() {
         let j = &mech.joints[id];
@@ -342,9 +359,8 @@ pub fn derive(mech: &mut Mechanism, opts: &GeometryOptions) -> Result<DerivedGeo
                 continue;
             }
         };
-        // The joint at 0: the child's joint frame on the parent's.
+        // The joint at position x along the axis: the child's joint frame on the parent's.
         let frame = poses[j.parent] * j.origin;
-        let child_pose = frame * j.child_origin.inverse();
         let size = ps
             .iter()
             .chain(&cs)
@@ -354,40 +370,87 @@ pub fn derive(mech: &mut Mechanism, opts: &GeometryOptions) -> Result<DerivedGeo
             })
             .fold(1e-3, f64::max);
         let axis = frame.rotation * j.axis.into_inner();
-        let mut best: Option<(f64, Vector3<f64>, String)> = None;
-        for p in &ps {
-            for c in &cs {
-                let contact = parry3d_f64::query::contact(
-                    &to_pose(&(poses[j.parent] * p.pose)),
-                    p.shape.as_ref(),
-                    &to_pose(&(child_pose * c.pose)),
-                    c.shape.as_ref(),
-                    TOUCH * size,
-                );
-                let Ok(Some(contact)) = contact else { continue };
-                let n = Vector3::new(contact.normal1.x, contact.normal1.y, contact.normal1.z);
-                let across = n - axis * axis.dot(&n);
-                if across.norm() < 0.5 {
-                    continue; // an end stop, not a guide surface
-                }
-                if best.as_ref().is_none_or(|b| contact.dist < b.0) {
-                    best = Some((
-                        contact.dist,
-                        across.normalize(),
-                        format!(
-                            "contact of collision {} of link {} with {} of link {} (parry)",
-                            p.what, parent.name, c.what, child.name
-                        ),
-                    ));
+        let guide_contact = |x: f64| -> Option<(Vector3<f64>, String)> {
+            let child_pose = frame
+                * nalgebra::Translation3::from(j.axis.into_inner() * x)
+                * j.child_origin.inverse();
+            let mut best: Option<(f64, Vector3<f64>, String)> = None;
+            for p in &ps {
+                for c in &cs {
+                    let contact = parry3d_f64::query::contact(
+                        &to_pose(&(poses[j.parent] * p.pose)),
+                        p.shape.as_ref(),
+                        &to_pose(&(child_pose * c.pose)),
+                        c.shape.as_ref(),
+                        TOUCH * size,
+                    );
+                    let Ok(Some(contact)) = contact else { continue };
+                    let n = Vector3::new(contact.normal1.x, contact.normal1.y, contact.normal1.z);
+                    let across = n - axis * axis.dot(&n);
+                    if across.norm() < 0.5 {
+                        continue; // an end stop, not a guide surface
+                    }
+                    if best.as_ref().is_none_or(|b| contact.dist < b.0) {
+                        best = Some((
+                            contact.dist,
+                            across.normalize(),
+                            format!(
+                                "contact of collision {} of link {} with {} of link {} (parry)",
+                                p.what, parent.name, c.what, child.name
+                            ),
+                        ));
+                    }
                 }
             }
+            best.map(|(_, n, source)| (n, source))
+        };
+        // The reference position first, then along the stroke.
+        let mut positions = vec![0.0];
+        if let Some((lo, hi)) = j.limits {
+            positions.extend(
+                (0..STROKE_SAMPLES)
+                    .map(|k| lo + (hi - lo) * k as f64 / (STROKE_SAMPLES - 1) as f64),
+            );
         }
-        if let Some((_, n, source)) = best {
-            out.guide_normals[id] = Some(GuideNormal {
-                normal: frame.rotation.inverse() * n,
-                source,
-            });
+        let found: Vec<(f64, Vector3<f64>, String)> = positions
+            .iter()
+            .filter_map(|&x| guide_contact(x).map(|(n, s)| (x, n, s)))
+            .collect();
+        let Some((at, n, source)) = found
+            .iter()
+            .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
+            .cloned()
+        else {
+            continue;
+        };
+        let local = frame.rotation.inverse() * n;
+        let other: Vec<String> = found
+            .iter()
+            .filter(|(_, m, _)| m.dot(&n).clamp(-1.0, 1.0).acos() > NORMAL_ANGLE)
+            .map(|(x, m, _)| {
+                let m = frame.rotation.inverse() * m;
+                format!("[{:.3}, {:.3}, {:.3}] at {x:.4} m", m.x, m.y, m.z)
+            })
+            .collect();
+        if !other.is_empty() {
+            out.varying_normals.push(format!(
+                "joint `{}`: the guide's contact normal changes along the stroke ({}); the one at {at:.4} m, [{:.3}, {:.3}, {:.3}] in the joint frame, is used throughout",
+                j.name,
+                other.join(", "),
+                local.x,
+                local.y,
+                local.z
+            ));
         }
+        let source = if at == 0.0 {
+            source
+        } else {
+            format!("{source}, at joint position {at:.4} m (the shapes do not touch at 0)")
+        };
+        out.guide_normals[id] = Some(GuideNormal {
+            normal: local,
+            source,
+        });
     }
     Ok(out)
 }

@@ -59,6 +59,8 @@ pub struct Joint {
     /// `<dynamics damping>`: viscous damping, N·m·s/rad or N·s/m.
     pub damping: f64,
     pub mimic: Option<Mimic>,
+    /// `<limit lower upper>` (rad or m) of a tree joint that has one, with lower < upper.
+    pub limits: Option<(f64, f64)>,
     pub pos: Pos,
 }
 

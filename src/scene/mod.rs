@@ -143,6 +143,12 @@ impl Scene {
                     message: note.clone(),
                 });
             }
+            for note in &derived.varying_normals {
+                warnings.push(Warning {
+                    code: "guide_normal_varies".into(),
+                    message: note.clone(),
+                });
+            }
         }
         if dof.redundant > 0 {
             warnings.push(redundancy_warning(&mechanism, free.as_ref()));

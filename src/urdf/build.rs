@@ -31,6 +31,8 @@ pub(super) struct JointParts {
     pub damping: f64,
     /// (leader, multiplier, offset).
     pub mimic: Option<(String, f64, f64)>,
+    /// `<limit lower upper>` of a revolute or prismatic joint.
+    pub limits: Option<(f64, f64)>,
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -167,6 +169,11 @@ pub(super) fn tree_joint_parts(src: &Src, node: Node, urdf: &urdf_rs::Joint) -> 
                 m.offset.unwrap_or(0.0),
             )
         }),
+        limits: (src.std_child(node, "limit").is_some()
+            && urdf.limit.lower.is_finite()
+            && urdf.limit.upper.is_finite()
+            && urdf.limit.lower < urdf.limit.upper)
+            .then_some((urdf.limit.lower, urdf.limit.upper)),
     })
 }
 
@@ -243,6 +250,7 @@ pub(super) fn joint(
         coulomb: parts.coulomb,
         damping: parts.damping,
         mimic,
+        limits: parts.limits,
         pos: Some(src.pos(node.range().start)),
     })
 }

@@ -310,6 +310,7 @@ mod tests {
             coulomb: 0.0,
             damping: 0.0,
             mimic: None,
+            limits: None,
             pos: None,
         };
         let arm = reaction_arm(&link, &joint).unwrap();

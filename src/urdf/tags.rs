@@ -300,6 +300,7 @@ pub(super) fn loop_joints<'a, 'i>(
             coulomb: dynamics("friction")?,
             damping: dynamics("damping")?,
             mimic: None,
+            limits: None,
         };
         out.push((node, parts));
     }
