@@ -203,13 +203,13 @@ fn tables(r: &BenchReport) -> String {
         );
         let _ = writeln!(
             o,
-            "  {:<16} {:>6} {:>12} {:>16} {:>12}",
+            "  {:<22} {:>6} {:>12} {:>16} {:>12}",
             "mechanism", "N", "coordinates", "µs per sample", "iter/sample"
         );
         for row in &r.scaling {
             let _ = writeln!(
                 o,
-                "  {:<16} {:>6} {:>12} {:>16.2} {:>12.2}",
+                "  {:<22} {:>6} {:>12} {:>16.2} {:>12.2}",
                 row.mechanism,
                 row.n,
                 row.coordinates,

@@ -104,11 +104,22 @@ impl TreeLu {
         true
     }
 
+    /// A block-sized scratch vector (the blocks of a model all have one size, so this reuses one).
+    fn scratch(&mut self, k: usize) -> DVector<f64> {
+        let t = std::mem::take(&mut self.tmp);
+        if t.len() == k {
+            t
+        } else {
+            DVector::zeros(k)
+        }
+    }
+
     /// x ← φ_q⁻¹x: the forward pass from the root.
     pub fn solve(&mut self, x: &mut DVector<f64>) {
-        for (b, block) in self.blocks.iter().enumerate() {
-            let k = block.rows.len();
-            let mut t = self.tmp.rows_mut(0, k).clone_owned();
+        for b in 0..self.blocks.len() {
+            let k = self.blocks[b].rows.len();
+            let mut t = self.scratch(k);
+            let block = &self.blocks[b];
             for (i, &r) in block.rows.iter().enumerate() {
                 t[i] = x[r];
             }
@@ -122,6 +133,7 @@ impl TreeLu {
             }
             self.child[b].solve(&mut t);
             self.cols[block.child.clone()].copy_from_slice(t.as_slice());
+            self.tmp = t;
         }
         x.as_mut_slice().copy_from_slice(&self.cols);
     }
@@ -130,23 +142,25 @@ impl TreeLu {
     pub fn solve_transpose(&mut self, x: &mut DVector<f64>) {
         self.cols.copy_from_slice(x.as_slice());
         for b in (0..self.blocks.len()).rev() {
-            let mut t = self.child_multipliers(b);
-            self.subtract_from_parent(b, t.as_mut_slice());
+            let mut t = self.scratch(self.blocks[b].rows.len());
+            self.child_multipliers(b, &mut t);
+            self.subtract_from_parent(b, t.as_slice());
             for (i, &r) in self.blocks[b].rows.iter().enumerate() {
                 self.rows[r] = t[i];
             }
+            self.tmp = t;
         }
         x.as_mut_slice().copy_from_slice(&self.rows);
     }
 
     /// One step of the backward pass: the multipliers of block `b`'s rows from its child's
-    /// equations, Aⱼ⁻ᵀ c_child, with c the column-indexed right-hand side left by the blocks after
-    /// it (see [`Self::begin_backward`]).
-    pub fn child_multipliers(&mut self, b: usize) -> DVector<f64> {
+    /// equations, Aⱼ⁻ᵀ c_child, into `out` (as long as the block), with c the column-indexed
+    /// right-hand side left by the blocks after it (see [`Self::begin_backward`]).
+    pub fn child_multipliers(&mut self, b: usize, out: &mut DVector<f64>) {
         let block = &self.blocks[b];
-        let mut t = DVector::from_column_slice(&self.cols[block.child.clone()]);
-        self.child[b].solve_transpose(&mut t);
-        t
+        out.as_mut_slice()
+            .copy_from_slice(&self.cols[block.child.clone()]);
+        self.child[b].solve_transpose(out);
     }
 
     /// Aⱼ⁻ᵀ d for a vector d over block `b`'s child coordinates.

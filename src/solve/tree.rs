@@ -42,8 +42,13 @@ pub fn solve(
     let tree = lu.tree_mut()?;
     let directions = absorbed_directions(p, tree)?;
     tree.begin_backward(p.b.as_slice());
+    let mut l = DVector::zeros(0);
     for b in (0..tree.blocks().len()).rev() {
-        let mut l = tree.child_multipliers(b);
+        let k = tree.blocks()[b].rows.len();
+        if l.len() != k {
+            l = DVector::zeros(k);
+        }
+        tree.child_multipliers(b, &mut l);
         for (i, &r) in tree.blocks()[b].rows.iter().enumerate() {
             lambda[r] = l[i];
         }
@@ -54,16 +59,11 @@ pub fn solve(
             for (i, &r) in tree.blocks()[b].rows.iter().enumerate() {
                 lambda[r] = l[i];
             }
-            let block = &tree.blocks()[b];
-            let on_parent: Vec<(usize, f64)> = term
-                .geometry
-                .dir
-                .iter()
-                .filter(|(c, _)| !block.child.contains(c))
-                .copied()
-                .collect();
-            for (c, d) in on_parent {
-                tree.add_to_rhs(c, f * d);
+            let child = tree.blocks()[b].child.clone();
+            for &(c, d) in &term.geometry.dir {
+                if !child.contains(&c) {
+                    tree.add_to_rhs(c, f * d);
+                }
             }
         }
         tree.subtract_from_parent(b, l.as_slice());
