@@ -360,3 +360,72 @@ fn planar_tree_fast_path_matches_the_general_path() {
     assert_eq!(spatial.model.name(), "spatial");
     check(&spatial, "planar tree (spatial model)");
 }
+
+/// A fully driven spatial tree is positioned by forward kinematics (no Newton iteration), at the
+/// configuration Newton on the constraints reaches: every sample of arm6, of the two Pinocchio
+/// fixture trees (prismatic joints, skew axes) and of the planar tree in the spatial model.
+#[test]
+fn a_fully_driven_tree_is_positioned_by_forward_kinematics() {
+    let mech = tribo::urdf::read_urdf(Path::new("robots/arm6.urdf")).unwrap();
+    let scenario = tribo::scenario::read::read_scenario(Path::new("robots/arm6.json")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = [
+        (
+            "arm6",
+            Scene::new(mech, &scenario, ModelChoice::Auto).unwrap(),
+        ),
+        (
+            "prismatic_arm",
+            fixture_scene("prismatic_arm.urdf", dir.path()),
+        ),
+        ("skew_chain", fixture_scene("skew_chain.urdf", dir.path())),
+        (
+            "planar tree",
+            planar_tree_scene(dir.path(), ModelChoice::Spatial),
+        ),
+    ];
+    for (what, scene) in &scenes {
+        positioned_by_forward_kinematics(scene, what);
+    }
+}
+
+fn positioned_by_forward_kinematics(scene: &Scene, what: &str) {
+    use tribo::constraints::spatial::quat_from_slice;
+    use tribo::kinematics::{DriveTargets, Kinematics};
+    let model = scene.model.as_ref();
+    assert_eq!(model.name(), "spatial");
+    for (k, s) in scene.schedule.samples.iter().enumerate() {
+        let targets = DriveTargets {
+            position: s.position.clone(),
+            velocity: s.velocity.clone(),
+            acceleration: s.acceleration.clone(),
+        };
+        let mut fast = Kinematics::new(model);
+        assert_eq!(
+            fast.solve_position(model, &targets),
+            Ok(0),
+            "{what} sample {k}"
+        );
+        let mut general = Kinematics::new(model);
+        general.without_tree();
+        general.solve_position(model, &targets).unwrap();
+        for (d, t) in model.drivers().iter().zip(&s.position) {
+            let (x, _) = model
+                .joint_coordinate(d.joint, fast.q.as_slice(), fast.v.as_slice())
+                .unwrap();
+            assert!((x - t).abs() < 1e-12, "{what} sample {k}: {x} against {t}");
+        }
+        let l = model.length_scale();
+        for b in 0..model.nv() / 6 {
+            let (qf, qg) = (&fast.q.as_slice()[7 * b..], &general.q.as_slice()[7 * b..]);
+            for i in 0..3 {
+                assert!(
+                    (qf[i] - qg[i]).abs() < 1e-11 * l,
+                    "{what} sample {k} body {b}"
+                );
+            }
+            let turn = quat_from_slice(&qf[3..7]).angle_to(&quat_from_slice(&qg[3..7]));
+            assert!(turn < 1e-11, "{what} sample {k} body {b}: {turn}");
+        }
+    }
+}

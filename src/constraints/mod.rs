@@ -172,4 +172,12 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     fn tree_blocks(&self) -> Option<Vec<TreeBlock>> {
         None
     }
+    /// For a fully driven tree (`blocks` from [`Model::tree_blocks`]): sets `q` to the
+    /// configuration whose drivers take the values `drives` (in the order of [`Model::drivers`])
+    /// by forward kinematics from the root, keeping `q`'s orientation signs and branch hints
+    /// continuous. False where the model has no such pass; the caller then solves the constraints
+    /// by Newton.
+    fn tree_positions(&self, _blocks: &[TreeBlock], _q: &mut [f64], _drives: &[f64]) -> bool {
+        false
+    }
 }

@@ -199,6 +199,16 @@ impl Kinematics {
             "every freedom is driven (checked by the scene)"
         );
         let l = self.length_scale;
+        // A fully driven tree: forward kinematics satisfies the constraints at once (checked).
+        if let Some(tree) = self.lu.tree() {
+            if model.tree_positions(tree.blocks(), self.q.as_mut_slice(), &targets.position) {
+                model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+                if self.scaled_residual(model, targets) <= POSITION_TOL {
+                    self.factor()?;
+                    return Ok(0);
+                }
+            }
+        }
         model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
         let mut res = self.scaled_residual(model, targets);
         // `current`: the LU is of φ_q at the current q. After a full step that cut the residual by

@@ -350,4 +350,13 @@ impl Model for SpatialModel {
     fn tree_blocks(&self) -> Option<Vec<crate::constraints::TreeBlock>> {
         self.tree()
     }
+
+    fn tree_positions(
+        &self,
+        blocks: &[crate::constraints::TreeBlock],
+        q: &mut [f64],
+        drives: &[f64],
+    ) -> bool {
+        self.forward_positions(blocks, q, drives)
+    }
 }
