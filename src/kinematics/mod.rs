@@ -107,6 +107,9 @@ impl Kinematics {
             // Redundant constraints take the dense QR path.
             lu: if m > nv {
                 Factorization::Dense(Lu::new(nv))
+            } else if let Some(blocks) = model.tree_blocks() {
+                // A fully driven tree: O(n) block elimination (see `linalg::TreeLu`).
+                Factorization::Tree(Box::new(crate::linalg::TreeLu::new(blocks, nv)))
             } else {
                 Factorization::for_size(nv)
             },
@@ -117,6 +120,14 @@ impl Kinematics {
             q_old: DVector::zeros(model.nq()),
             zero: DVector::zeros(nv),
             length_scale: model.length_scale(),
+        }
+    }
+
+    /// Gives up the tree factorisation of a fully driven tree for the general one (dense or
+    /// sparse LU), so that the dynamics take the general path too: for comparing the two paths.
+    pub fn without_tree(&mut self) {
+        if matches!(self.lu, Factorization::Tree(_)) {
+            self.lu = Factorization::for_size(self.eval.jac.ncols);
         }
     }
 
@@ -200,6 +211,16 @@ impl Kinematics {
             "every freedom is driven (checked by the scene)"
         );
         let l = self.length_scale;
+        // A fully driven tree: forward kinematics satisfies the constraints at once (checked).
+        if let Some(tree) = self.lu.tree() {
+            if model.tree_positions(tree.blocks(), self.q.as_mut_slice(), &targets.position) {
+                model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+                if self.scaled_residual(model, targets) <= POSITION_TOL {
+                    self.factor()?;
+                    return Ok(0);
+                }
+            }
+        }
         model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
         let mut res = self.scaled_residual(model, targets);
         // `current`: the LU is of φ_q at the current q. After a full step that cut the residual by

@@ -75,6 +75,8 @@ pub struct Joint {
     pub damping: f64,
     /// `<mimic>`, if any: a constraint tying this joint's position to a leader's.
     pub mimic: Option<Mimic>,
+    /// `<limit lower upper>` (rad or m) of a tree joint that has one, with lower < upper.
+    pub limits: Option<(f64, f64)>,
     /// Position of the `<joint>` or `<tribo:loop_joint>` element.
     pub pos: Pos,
 }

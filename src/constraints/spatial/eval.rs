@@ -346,4 +346,17 @@ impl Model for SpatialModel {
     fn out_of_model(&self, _v: &Vector3<f64>) -> f64 {
         0.0
     }
+
+    fn tree_blocks(&self) -> Option<Vec<crate::constraints::TreeBlock>> {
+        self.tree()
+    }
+
+    fn tree_positions(
+        &self,
+        blocks: &[crate::constraints::TreeBlock],
+        q: &mut [f64],
+        drives: &[f64],
+    ) -> bool {
+        self.forward_positions(blocks, q, drives)
+    }
 }
