@@ -124,7 +124,10 @@ class Mechanism:
             x, y, yaw = j.origin
             R = rot(phi)
             o = np.array([x, y])
-            if j.kind == "revolute":
+            if j.kind == "fixed":
+                d, dd, ddd = o, np.zeros(2), np.zeros(2)
+                cphi, cw, cal = phi + yaw, w, al
+            elif j.kind == "revolute":
                 s = j.axis
                 d, dd, ddd = o, np.zeros(2), np.zeros(2)
                 cphi = phi + yaw + s * q[j.name]
@@ -162,9 +165,9 @@ class Mechanism:
         return np.array(P), np.array(V), np.array(A)
 
     def solve_kinematics(self, qdrive, qddrive, qdddrive, guess):
-        names = [j.name for j in self.tree]
+        names = [j.name for j in self.tree if j.kind != "fixed"]
         dep = [n for n in names if n != self.drive]
-        zero = {n: 0.0 for n in names}
+        zero = {j.name: 0.0 for j in self.tree}
         q = dict(guess)
         q[self.drive] = qdrive
 
@@ -220,6 +223,8 @@ class Mechanism:
 
     def rel_velocity(self, st, j):
         """Child relative to parent about/along the joint axis."""
+        if j.kind == "fixed":
+            return 0.0
         if j.kind == "revolute":
             return j.axis * (st[j.child][3] - st[j.parent][3])
         u = self.prismatic_axis(st, j)
@@ -241,7 +246,7 @@ class Mechanism:
         k = 0
         for j in self.joints:
             cols[j.name] = k
-            k += 2
+            k += 3 if j.kind == "fixed" else 2
         kdrive = k
         n = k + 1
         assert n == 3 * nb, (n, nb)
@@ -288,10 +293,13 @@ class Mechanism:
         for j in self.joints:
             c = cols[j.name]
             pt, _ = self.joint_point(st, j)
-            if j.kind == "revolute":
+            if j.kind in ("revolute", "fixed"):
                 for d, e in enumerate(np.eye(2)):
                     add_force(A, c + d, j.child, 1.0, pt, e)
                     add_force(A, c + d, j.parent, -1.0, pt, e)
+                if j.kind == "fixed":
+                    add_torque(A, c + 2, j.child, 1.0)
+                    add_torque(A, c + 2, j.parent, -1.0)
             else:
                 u = self.prismatic_axis(st, j)
                 nrm = np.array([-u[1], u[0]])
@@ -334,6 +342,8 @@ class Mechanism:
             b = np.zeros(n)
             for j in self.joints:
                 f = fr[j.name]
+                if j.kind == "fixed":
+                    continue
                 if j.kind == "revolute":
                     col = np.zeros((n, 1))
                     add_torque(col, 0, j.child, j.axis)
@@ -365,7 +375,9 @@ class Mechanism:
         joints = {}
         for j in self.joints:
             c = cols[j.name]
-            if j.kind == "revolute":
+            if j.kind == "fixed":
+                F2, M = np.array([x[c], x[c + 1]]), x[c + 2]
+            elif j.kind == "revolute":
                 F2, M = np.array([x[c], x[c + 1]]), 0.0
             else:
                 u = self.prismatic_axis(st, j)
@@ -437,7 +449,9 @@ def urdf_of(mech, comment=""):
 
     for j in mech.joints:
         x, y, yaw = j.origin
-        if j.kind == "revolute":
+        if j.kind == "fixed":
+            axis, typ = None, "fixed"
+        elif j.kind == "revolute":
             axis = "0 0 %s" % fmt(j.axis)
             typ = "continuous" if not j.loop else "revolute"
         else:
@@ -461,7 +475,8 @@ def urdf_of(mech, comment=""):
             cx, cy, cyaw = j.child_origin
             out.append('    <tribo:child_origin xyz="%s %s 0" rpy="0 0 %s"/>'
                        % (fmt(cx), fmt(cy), fmt(cyaw)))
-        out.append('    <axis xyz="%s"/>' % axis)
+        if axis is not None:
+            out.append('    <axis xyz="%s"/>' % axis)
         if typ == "prismatic":
             out.append('    <limit lower="-10" upper="10" effort="1e6" velocity="100"/>')
         out += friction(j)
@@ -662,21 +677,26 @@ def slider_crank(name, arm=0.06, preload=15.0):
 
 
 def quick_return(name):
-    """Inverted slider-crank (quick return): crank O-A (0.1 m, driven) about the origin, rocker
-    pivoted at C = (0, -0.25), a block sliding along the rocker and pinned to the crank at A.
-    All tree joints at 0 close the loop: the rocker points at A and the block sits at A."""
+    """Inverted slider-crank (quick return): crank O-A (0.1 m, driven, axis -z) about the origin
+    with a counterweight welded to it (a fixed joint), rocker pivoted at C = (0, -0.25), a block
+    sliding on the rocker along a line through A tilted from the rocker, pinned to the crank at A.
+    All tree joints at 0 close the loop: the block sits at A."""
     cx, cy, r = 0.0, -0.25, 0.1
     yaw = math.atan2(0.0 - cy, r - cx)
     d0 = math.hypot(r - cx, 0.0 - cy)
     links = [Link("crank", 0.4, (0.05, 0.0), 4e-4),
              Link("rocker", 1.1, (0.22, 0.004), 0.02),
-             Link("block", 0.3, (0.005, 0.003), 1e-4)]
+             Link("block", 0.3, (0.005, 0.003), 1e-4),
+             Link("counterweight", 0.8, (0.01, 0.02), 6e-4)]
     joints = [
-        Joint("crank_joint", "revolute", "ground", "crank", (0.0, 0.0, 0.0),
+        # the driven joint's axis is -z: the crank turns clockwise for a positive drive speed
+        Joint("crank_joint", "revolute", "ground", "crank", (0.0, 0.0, 0.0), axis=-1.0,
               mu=0.1, pin_radius=0.01),
+        Joint("counterweight_joint", "fixed", "crank", "counterweight", (-0.04, 0.005, 0.4)),
         Joint("rocker_joint", "revolute", "ground", "rocker", (cx, cy, yaw),
               mu=0.2, pin_radius=0.015, stiction=1.5),
-        Joint("block_slide", "prismatic", "rocker", "block", (d0, 0.0, 0.0), axis=(1.0, 0.0),
+        # the slide's axis is tilted 16.26 deg from the rocker in the joint frame
+        Joint("block_slide", "prismatic", "rocker", "block", (d0, 0.0, 0.0), axis=(0.96, 0.28),
               mu=0.25, reaction_arm=0.04, stiction=0.05),
         Joint("crank_pin", "revolute", "crank", "block", (r, 0.0, 0.0), loop=True,
               mu=0.2, pin_radius=0.01, model="linear"),
@@ -748,6 +768,9 @@ def main():
             {"link": "rocker", "point": [0.18, 0.02, 0.0], "direction": [0.6, 0.0, -0.8],
              "magnitude": {"points": [[0.0, 10.0], [45.0, 60.0], [170.0, -20.0], [290.0, 35.0]],
                            "against": "angle", "unit": "deg", "scale": 1.5}},
+            {"spring": {"a": {"link": "coupler", "point": [0.14, 0.0, 0.0]},
+                        "b": {"link": "world", "point": [0.14, 0.0, 0.40]},
+                        "stiffness": 250.0, "rest_length": 0.25, "damping": 3.0}},
         ],
     }
     write_case("four_bar_vertical", mech, scen,

@@ -18,7 +18,8 @@
 //! `preload` and `<dynamics>` carrying a moment (`slider_crank_arm`); a trajectory CSV with and
 //! without `.vel`/`.acc` columns starting at t = 0.2 s on a non-uniform grid
 //! (`four_bar_trajectory`, `four_bar_trajectory_positions`); a prismatic joint on a turning parent
-//! and the stiction ramp (`quick_return`); a prismatic drive (`slider_driven`).
+//! with a tilted axis, the stiction ramp, a fixed joint and a driven joint whose axis is −z
+//! (`quick_return`); a prismatic drive and a load tabulated against time (`slider_driven`).
 //!
 //! Every reported quantity is compared — `time`, `drive_positions`, `drive_efforts`, and per joint
 //! `force`, `moment`, `friction`, `relative_velocity` — to 1e-9 relative, scaled by the largest
@@ -82,20 +83,29 @@ fn series(steps: &[Value], get: &dyn Fn(&Value) -> &Value, what: &str) -> Vec<Ve
         .collect()
 }
 
+/// The largest magnitude of a quantity over the trajectory.
+fn magnitude(steps: &[Value], get: &dyn Fn(&Value) -> &Value, what: &str) -> f64 {
+    series(steps, get, what)
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
 /// Compares one quantity over the trajectory; returns a description of the worst step when it is
-/// off by more than `RTOL` of the largest expected magnitude.
+/// off by more than `RTOL` of the largest expected magnitude, or of `floor` when that is larger
+/// (a quantity that is identically zero in the reference, such as a pin's reaction moment, is
+/// measured against the joint's force times 1 m: its reported value is round-off).
 fn compare(
     what: &str,
     expected: &[Value],
     got: &[Value],
     get: &dyn Fn(&Value) -> &Value,
+    floor: f64,
 ) -> Option<String> {
     let e = series(expected, get, what);
     let g = series(got, get, what);
-    let scale = e
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, x| m.max(x.abs()))
+    let scale = magnitude(expected, get, what)
+        .max(floor)
         .max(f64::MIN_POSITIVE);
     let mut worst = (0.0, 0, 0);
     for (k, (ek, gk)) in e.iter().zip(&g).enumerate() {
@@ -130,20 +140,20 @@ fn check_case(case: &str) {
             "{case} ({method}): number of steps"
         );
         let mut failures = Vec::new();
-        let mut check = |what: String, get: &dyn Fn(&Value) -> &Value| {
-            if let Some(f) = compare(&what, exp_steps, got, get) {
+        let mut check = |what: String, get: &dyn Fn(&Value) -> &Value, floor: f64| {
+            if let Some(f) = compare(&what, exp_steps, got, get, floor) {
                 failures.push(f);
             }
         };
-        check("time".into(), &|s| &s["time"]);
+        check("time".into(), &|s| &s["time"], 0.0);
         let first = &exp_steps[0];
         for drive in first["drive_efforts"].as_object().expect("drives").keys() {
-            check(format!("drive_positions.{drive}"), &|s| {
-                &s["drive_positions"][drive]
-            });
-            check(format!("drive_efforts.{drive}"), &|s| {
-                &s["drive_efforts"][drive]
-            });
+            let (pos, eff) = (
+                format!("drive_positions.{drive}"),
+                format!("drive_efforts.{drive}"),
+            );
+            check(pos, &|s| &s["drive_positions"][drive], 0.0);
+            check(eff, &|s| &s["drive_efforts"][drive], 0.0);
         }
         let joints = first["joints"].as_object().expect("joints");
         assert_eq!(
@@ -152,8 +162,14 @@ fn check_case(case: &str) {
             "{case}: every joint is reported"
         );
         for joint in joints.keys() {
+            let force_scale = magnitude(exp_steps, &|s| &s["joints"][joint]["force"], joint);
             for q in ["force", "moment", "friction", "relative_velocity"] {
-                check(format!("{joint}.{q}"), &|s| &s["joints"][joint][q]);
+                let floor = if q == "moment" {
+                    force_scale * 1.0
+                } else {
+                    0.0
+                };
+                check(format!("{joint}.{q}"), &|s| &s["joints"][joint][q], floor);
             }
         }
         assert!(
