@@ -19,7 +19,10 @@
 //! without `.vel`/`.acc` columns starting at t = 0.2 s on a non-uniform grid
 //! (`four_bar_trajectory`, `four_bar_trajectory_positions`); a prismatic joint on a turning parent
 //! with a tilted axis, the stiction ramp, a fixed joint and a driven joint whose axis is −z
-//! (`quick_return`); a prismatic drive and a load tabulated against time (`slider_driven`).
+//! and its pin radius from the ground's collision cylinder (`quick_return`); a prismatic drive, a
+//! load tabulated against time from a CSV column, pin radii and a reaction arm from collision
+//! geometry, a joint with `<dynamics>` only (`slider_driven`); a prismatic loop joint, whose
+//! reaction is reported at the child's joint point (`slider_crank_loop`). Unit strings vary.
 //!
 //! Every reported quantity is compared — `time`, `drive_positions`, `drive_efforts`, and per joint
 //! `force`, `moment`, `friction`, `relative_velocity` — to 1e-9 relative, scaled by the largest
@@ -259,4 +262,9 @@ fn prismatic_joint_on_a_turning_link_with_a_stiction_ramp() {
 #[test]
 fn prismatic_drive_effort_along_the_axis() {
     check_case("slider_driven");
+}
+
+#[test]
+fn prismatic_loop_joint_reaction_at_the_childs_joint_point() {
+    check_case("slider_crank_loop");
 }
