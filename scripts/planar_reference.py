@@ -84,11 +84,14 @@ class Joint:
     def __init__(self, name, kind, parent, child, origin, axis=1.0, child_origin=None, loop=False,
                  mu=None, pin_radius=None, model="friction_circle", preload=0.0,
                  reaction_arm=None, dyn_friction=0.0, damping=0.0, stiction=0.0,
-                 from_geometry=False):
+                 from_geometry=False, z=0.0, child_z=0.0):
         self.name, self.kind, self.parent, self.child = name, kind, parent, child
         self.origin = origin
         self.axis = axis
         self.child_origin = child_origin or (0.0, 0.0, 0.0)
+        # offsets along the plane normal (links in parallel planes): no effect on a planar
+        # analysis, written into the URDF only
+        self.z, self.child_z = z, child_z
         self.loop = loop
         self.mu, self.pin_radius, self.model = mu, pin_radius, model
         self.preload, self.reaction_arm = preload, reaction_arm
@@ -161,6 +164,13 @@ class Mechanism:
             ca = a + cross2(al, rd) - w * w * rd + 2.0 * cross2(w, rdd) + rddd
             st[j.child] = (cp, cphi, cv, cw, ca, cal)
         return st
+
+    def link_z(self, name):
+        """Offset of a link's frame along the plane normal (joint origins' z summed)."""
+        for j in self.tree:
+            if j.child == name:
+                return j.z + self.link_z(j.parent)
+        return 0.0
 
     @staticmethod
     def point(st, link, r):
@@ -509,11 +519,11 @@ def urdf_of(mech, comment=""):
             out.append('    <origin xyz="%s %s %s" rpy="%s"/>' % (fmt(o3[0]), fmt(o3[1]),
                                                               fmt(o3[2]), rpy))
         else:
-            out.append('    <origin xyz="%s %s 0" rpy="%s"/>' % (fmt(x), fmt(y), rpy))
+            out.append('    <origin xyz="%s %s %s" rpy="%s"/>' % (fmt(x), fmt(y), fmt(j.z), rpy))
         if j.loop:
             cx, cy, cyaw = j.child_origin
-            out.append('    <tribo:child_origin xyz="%s %s 0" rpy="0 0 %s"/>'
-                       % (fmt(cx), fmt(cy), fmt(cyaw)))
+            out.append('    <tribo:child_origin xyz="%s %s %s" rpy="0 0 %s"/>'
+                       % (fmt(cx), fmt(cy), fmt(j.child_z), fmt(cyaw)))
         if axis is not None:
             out.append('    <axis xyz="%s"/>' % axis)
         if typ == "prismatic" and not j.loop:
@@ -563,14 +573,16 @@ def applied_loads(mech, st, scen_loads, drive_pos, time):
             for e in (s["a"], s["b"]):
                 pt = e.get("point", [0.0, 0.0, 0.0])
                 if e["link"] == "world":
-                    p = (r0t @ np.array(pt))[:2]
-                    ends.append((e["link"], p, np.zeros(2)))
+                    p3 = r0t @ np.array(pt)
+                    ends.append((e["link"], p3[:2], np.zeros(2), p3[2]))
                 else:
                     p, v, _ = Mechanism.point(st, e["link"], pt)
-                    ends.append((e["link"], p, v))
-            (la, pa, va), (lb, pb, vb) = ends
+                    ends.append((e["link"], p, v, mech.link_z(e["link"]) + pt[2]))
+            (la, pa, va, za), (lb, pb, vb, zb) = ends
+            # the spring's length is the 3-D distance (points in parallel planes keep a constant
+            # offset along the normal); its in-plane part pulls the points together
             d = pb - pa
-            l = float(np.linalg.norm(d))
+            l = math.sqrt(float(d @ d) + (zb - za) ** 2)
             ldot = float(d @ (vb - va)) / l
             t = s["stiffness"] * (l - s["rest_length"]) + s.get("damping", 0.0) * ldot
             out.append((la, pa, t * d / l))
@@ -641,7 +653,7 @@ def constant_speed(speed, start, step, steps):
 
 
 def write_case(name, mech, scenario, samples, guess, comment="",
-               files=None, tolerance=1e-9, extra=None):
+               files=None, tolerance=1e-9, extra=None, gravity=None):
     d = os.path.join(OUT, name)
     if os.path.isdir(d):
         shutil.rmtree(d)
@@ -654,8 +666,12 @@ def write_case(name, mech, scenario, samples, guess, comment="",
     for fname, text in (files or {}).items():
         with open(os.path.join(d, fname), "w") as f:
             f.write(text)
-    steps = run_case(mech, scenario, samples, guess)
-    expected = {"case": name, "description": comment, "tolerance": tolerance, "steps": steps}
+    solved = dict(scenario)
+    if gravity is not None:  # given on the command line
+        solved["gravity"] = gravity
+    steps = run_case(mech, solved, samples, guess)
+    expected = {"case": name, "description": comment, "tolerance": tolerance, "warnings": [],
+                "args": [], "steps": steps}
     expected.update(extra or {})
     with open(os.path.join(d, "expected.json"), "w") as f:
         json.dump(expected, f, indent=1)
@@ -681,7 +697,8 @@ def four_bar(name, r0=None, friction=True):
     joints = [
         Joint("crank_joint", "revolute", "ground", "crank", (0.0, 0.0, 0.0),
               mu=0.2 if f else None, pin_radius=0.01, model="friction_circle"),
-        Joint("coupler_joint", "revolute", "crank", "coupler", (0.08, 0.0, FB_YAW_COUPLER),
+        # the coupler sits in a parallel plane 1 cm above the crank and the rocker
+        Joint("coupler_joint", "revolute", "crank", "coupler", (0.08, 0.0, FB_YAW_COUPLER), z=0.01,
               mu=0.15 if f else None, pin_radius=0.012, model="linear",
               dyn_friction=0.03 if f else 0.0, damping=0.002 if f else 0.0),
         Joint("rocker_joint", "revolute", "ground", "rocker", (0.3, 0.0, FB_YAW_ROCKER),
@@ -689,7 +706,7 @@ def four_bar(name, r0=None, friction=True):
               preload=0.05 if f else 0.0),
         # the loop joint's axis is -z: friction and relative velocity are about -z
         Joint("rocker_pin", "revolute", "coupler", "rocker", (0.28, 0.0, 0.0), axis=-1.0,
-              child_origin=(0.2, 0.0, 0.0), loop=True,
+              child_origin=(0.2, 0.0, 0.0), child_z=0.01, loop=True,
               mu=0.3 if f else None, pin_radius=0.01, model="linear"),
     ]
     mech = Mechanism(name, links, joints, "crank_joint", r0)
@@ -737,7 +754,8 @@ def quick_return(name):
         Joint("counterweight_joint", "fixed", "crank", "counterweight", (-0.04, 0.005, 0.4)),
         # pin radius from the ground's cylinder at the pivot (the child's is not along the axis)
         Joint("rocker_joint", "revolute", "ground", "rocker", (cx, cy, yaw),
-              mu=0.2, pin_radius=0.015, stiction=1.5, from_geometry=True),
+              mu=0.2, pin_radius=0.015, stiction=1.5, from_geometry=True, preload=0.2,
+              dyn_friction=0.1, damping=0.004),
         # the slide's axis is tilted 16.26 deg from the rocker in the joint frame
         Joint("block_slide", "prismatic", "rocker", "block", (d0, 0.0, 0.0), axis=(0.96, 0.28),
               mu=0.25, reaction_arm=0.04, stiction=0.05),
@@ -816,7 +834,9 @@ def main():
         "drive": {"joint": "crank_joint", "speed": "150rpm", "start": "7deg", "step": "10deg",
                   "steps": 36},
         "loads": [
-            {"link": "coupler", "force": [12.0, -35.0, 0.0], "point": [0.2, 0.03, 0.0]},
+            # out of the plane: z parts dropped by the planar model (warning load_out_of_plane)
+            {"link": "coupler", "force": [12.0, -35.0, 6.0], "point": [0.2, 0.03, 0.015]},
+            {"link": "crank", "force": [0.0, 4.0, 0.0]},
             {"spring": {"a": {"link": "crank", "point": [0.06, 0.0, 0.0]},
                         "b": {"link": "rocker", "point": [0.15, 0.01, 0.0]},
                         "stiffness": 300.0, "rest_length": 0.2, "damping": 2.0}},
@@ -827,7 +847,23 @@ def main():
     }
     write_case("four_bar_friction", mech, scen, constant_speed(150 * rpm, 7 * deg, 10 * deg, 36),
                fb_guess, comment="four-bar, friction in every joint (both revolute models, "
-               "preload, <dynamics>, a -z loop axis), offset load, two spring-dampers")
+               "preload, <dynamics>, a -z loop axis), offset loads (one out of the plane), two "
+               "spring-dampers, the coupler in a parallel plane",
+               extra={"warnings": ["load_out_of_plane"]})
+
+    # the same with the scenario's drive and gravity overridden on the command line
+    scen_flags = json.loads(json.dumps(scen))
+    scen_flags["drive"] = {"joint": "crank_joint", "speed": "40rpm", "start": "1deg",
+                           "step": "3deg", "steps": 5}
+    scen_flags["gravity"] = [0.0, 0.0, -G0]
+    write_case("four_bar_flags", mech, scen_flags,
+               constant_speed(150 * rpm, 7 * deg, 10 * deg, 36), fb_guess,
+               comment="four_bar_friction with its drive and gravity given by command-line "
+               "flags that override the scenario's",
+               extra={"warnings": ["load_out_of_plane"],
+                      "args": ["--drive", "crank_joint=150rpm", "--start", "7deg", "--step",
+                               "10deg", "--steps", "36", "--gravity", "0,-9.80665,0"]},
+               gravity=[0.0, -G0, 0.0])
 
     # 2. four-bar in the vertical x-z plane (axes along -y world) under the default gravity,
     #    a tabulated load against the crank angle with a direction, periodic past 360 deg.

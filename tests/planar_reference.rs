@@ -22,12 +22,16 @@
 //! and its pin radius from the ground's collision cylinder (`quick_return`); a prismatic drive, a
 //! load tabulated against time from a CSV column, pin radii and a reaction arm from collision
 //! geometry, a joint with `<dynamics>` only (`slider_driven`); a prismatic loop joint, whose
-//! reaction is reported at the child's joint point (`slider_crank_loop`). Unit strings vary.
+//! reaction is reported at the child's joint point (`slider_crank_loop`); `--drive`, `--start`,
+//! `--step`, `--steps`, `--gravity` overriding the scenario (`four_bar_flags`). Unit strings vary;
+//! the four-bar's coupler sits in a parallel plane (a spring-damper's length is then the 3-D
+//! distance of its points).
 //!
 //! Every reported quantity is compared — `time`, `drive_positions`, `drive_efforts`, and per joint
 //! `force`, `moment`, `friction`, `relative_velocity` — to 1e-9 relative, scaled by the largest
 //! magnitude of that quantity over the trajectory (over the three components for vectors), with
-//! each of the three methods.
+//! each of the three methods; so are the warnings (exactly), the flags (none: no joint is at rest
+//! in these cases) and the residual (below `--tol 1e-12`).
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -47,14 +51,15 @@ fn read_json(path: &Path) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// Runs `tribo analyse mechanism.urdf --scenario scenario.json --format json --method M` in the
-/// case's directory and parses the report.
-fn analyse(dir: &Path, method: &str) -> Value {
+/// Runs `tribo analyse mechanism.urdf --scenario scenario.json --format json --method M ARGS` in
+/// the case's directory and parses the report (`ARGS`: the case's command-line overrides).
+fn analyse(dir: &Path, method: &str, args: &[String]) -> Value {
     let out = Command::cargo_bin("tribo")
         .expect("the tribo binary")
         .current_dir(dir)
         .args(["analyse", "mechanism.urdf", "--scenario", "scenario.json"])
         .args(["--format", "json", "--tol", "1e-12", "--method", method])
+        .args(args)
         .output()
         .expect("tribo runs");
     assert!(
@@ -134,8 +139,14 @@ fn check_case(case: &str) {
     let dir = case_dir(case);
     let expected = read_json(&dir.join("expected.json"));
     let exp_steps = expected["steps"].as_array().expect("expected steps");
+    let args: Vec<String> = expected["args"]
+        .as_array()
+        .expect("args")
+        .iter()
+        .map(|a| a.as_str().expect("an argument").to_owned())
+        .collect();
     for method in ["newton", "paper", "fixed-point"] {
-        let report = analyse(&dir, method);
+        let report = analyse(&dir, method, &args);
         let got = report["steps"].as_array().expect("report steps");
         assert_eq!(
             got.len(),
@@ -180,20 +191,34 @@ fn check_case(case: &str) {
             "{case} (method {method}) disagrees with the reference:\n{}",
             failures.join("\n")
         );
-        if let Some(codes) = expected["warnings"].as_array() {
-            let reported: Vec<&str> = report["summary"]["warnings"]
-                .as_array()
-                .expect("warnings")
-                .iter()
-                .map(|w| w["code"].as_str().expect("warning code"))
-                .collect();
-            for code in codes {
-                let code = code.as_str().expect("code");
-                assert!(
-                    reported.contains(&code),
-                    "{case}: warning {code} expected, got {reported:?}"
-                );
-            }
+        // exactly the expected warnings; no joint at rest in these cases, and every sample
+        // converged to the requested tolerance
+        let mut reported: Vec<&str> = report["summary"]["warnings"]
+            .as_array()
+            .expect("warnings")
+            .iter()
+            .map(|w| w["code"].as_str().expect("warning code"))
+            .collect();
+        let mut codes: Vec<&str> = expected["warnings"]
+            .as_array()
+            .expect("expected warnings")
+            .iter()
+            .map(|c| c.as_str().expect("code"))
+            .collect();
+        reported.sort_unstable();
+        codes.sort_unstable();
+        assert_eq!(reported, codes, "{case} ({method}): warnings");
+        for (k, step) in got.iter().enumerate() {
+            let flags = step["flags"].as_array().expect("flags");
+            assert!(
+                flags.is_empty(),
+                "{case} ({method}) step {k}: unexpected flags {flags:?}"
+            );
+            let residual = step["residual"].as_f64().expect("residual");
+            assert!(
+                residual <= 1e-12,
+                "{case} ({method}) step {k}: residual {residual:e} above --tol 1e-12"
+            );
         }
     }
 }
@@ -231,7 +256,7 @@ fn trajectory_csv_of_positions_only_is_differentiated_as_documented() {
     check_case("four_bar_trajectory_positions");
     let dir = case_dir("four_bar_trajectory_positions");
     let expected = read_json(&dir.join("expected.json"));
-    let report = analyse(&dir, "newton");
+    let report = analyse(&dir, "newton", &[]);
     let exact = expected["exact_velocity"]
         .as_array()
         .expect("exact velocity");
@@ -267,4 +292,9 @@ fn prismatic_drive_effort_along_the_axis() {
 #[test]
 fn prismatic_loop_joint_reaction_at_the_childs_joint_point() {
     check_case("slider_crank_loop");
+}
+
+#[test]
+fn command_line_flags_override_the_scenarios_drive_and_gravity() {
+    check_case("four_bar_flags");
 }
