@@ -849,7 +849,9 @@ def main():
                fb_guess, comment="four-bar, friction in every joint (both revolute models, "
                "preload, <dynamics>, a -z loop axis), offset loads (one out of the plane), two "
                "spring-dampers, the coupler in a parallel plane",
-               extra={"warnings": ["load_out_of_plane"]})
+               # the offset load, and the coupler-world spring whose ends are 1 cm apart along
+               # the normal
+               extra={"warnings": ["load_out_of_plane", "load_out_of_plane"]})
 
     # the same with the scenario's drive and gravity overridden on the command line
     scen_flags = json.loads(json.dumps(scen))
@@ -860,10 +862,20 @@ def main():
                constant_speed(150 * rpm, 7 * deg, 10 * deg, 36), fb_guess,
                comment="four_bar_friction with its drive and gravity given by command-line "
                "flags that override the scenario's",
-               extra={"warnings": ["load_out_of_plane"],
+               extra={"warnings": ["load_out_of_plane", "load_out_of_plane"],
                       "args": ["--drive", "crank_joint=150rpm", "--start", "7deg", "--step",
                                "10deg", "--steps", "36", "--gravity", "0,-9.80665,0"]},
                gravity=[0.0, -G0, 0.0])
+
+    # only the springs: the coupler-world one joins parallel planes (warning load_out_of_plane)
+    scen_springs = {"schema": "tribo.scenario/1", "gravity": [0.0, -G0, 0.0],
+                    "drive": scen["drive"],
+                    "loads": [ld for ld in scen["loads"] if "spring" in ld]}
+    write_case("four_bar_spring_planes", mech, scen_springs,
+               constant_speed(150 * rpm, 7 * deg, 10 * deg, 36), fb_guess,
+               comment="four-bar with spring-dampers only, one joining the coupler's plane "
+               "(1 cm above) to a world point in the crank's plane",
+               extra={"warnings": ["load_out_of_plane"]})
 
     # 2. four-bar in the vertical x-z plane (axes along -y world) under the default gravity,
     #    a tabulated load against the crank angle with a direction, periodic past 360 deg.
@@ -885,7 +897,9 @@ def main():
     write_case("four_bar_vertical", mech, scen,
                constant_speed(-90 * rpm, 300 * deg, -13 * deg, 40), fb_guess,
                comment="four-bar in the world x-z plane (root rpy pi/2 0 0), default gravity in "
-               "the plane, a tabulated load against the crank angle (periodic, negative speed)")
+               "the plane, a tabulated load against the crank angle (periodic, negative speed)",
+               # the spring joins the coupler's plane to a world point 1 cm off it
+               extra={"warnings": ["load_out_of_plane"]})
 
     # 3. the same four-bar in the x-y plane under the default gravity: out of the plane, so it
     #    does no work in a planar analysis (warning gravity_out_of_plane).

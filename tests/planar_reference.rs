@@ -298,3 +298,11 @@ fn prismatic_loop_joint_reaction_at_the_childs_joint_point() {
 fn command_line_flags_override_the_scenarios_drive_and_gravity() {
     check_case("four_bar_flags");
 }
+
+/// Regression: a spring-damper whose ends lie in different parallel planes has a constant
+/// component along the normal that the planar model drops; it was dropped silently, while the
+/// README says a load with a component out of the plane gives `load_out_of_plane`.
+#[test]
+fn spring_joining_parallel_planes_warns_load_out_of_plane() {
+    check_case("four_bar_spring_planes");
+}

@@ -6,7 +6,7 @@ use crate::constraints::Model;
 use crate::error::{Error, Result};
 use crate::model::{LinkId, Mechanism};
 use crate::scenario::{ForceTable, ForceValue, Load, Named, Scenario};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 /// The force of an [`AppliedLoad::Force`].
 #[derive(Debug, Clone)]
@@ -109,15 +109,36 @@ pub fn resolve(
                 rest_length,
                 damping,
             } => {
+                let a = LinkPoint {
+                    link: resolve_link(mech, &a.link, true)?,
+                    point: a.point,
+                };
+                let b = LinkPoint {
+                    link: resolve_link(mech, &b.link, true)?,
+                    point: b.point,
+                };
+                // Ends in different parallel planes: the tension has a constant component along
+                // the normal (the offset along it does not change in a planar motion), which
+                // the planar model drops like any other load's.
+                let poses = mech.reference_poses();
+                let world = |p: &LinkPoint| match p.link {
+                    Some(l) => poses[l] * Point3::from(p.point),
+                    None => Point3::from(p.point),
+                };
+                let d = world(&b) - world(&a);
+                let off = model.out_of_model(&d).abs() / d.norm().max(f64::MIN_POSITIVE);
+                if off > 1e-12 {
+                    warnings.push(Warning {
+                        code: "load_out_of_plane".into(),
+                        message: format!(
+                            "spring-damper {k} joins points {:.3e} m apart along the normal of the plane of motion; the planar model ignores its out-of-plane component",
+                            model.out_of_model(&d).abs()
+                        ),
+                    });
+                }
                 out.push(AppliedLoad::Spring {
-                    a: LinkPoint {
-                        link: resolve_link(mech, &a.link, true)?,
-                        point: a.point,
-                    },
-                    b: LinkPoint {
-                        link: resolve_link(mech, &b.link, true)?,
-                        point: b.point,
-                    },
+                    a,
+                    b,
                     stiffness: *stiffness,
                     rest_length: *rest_length,
                     damping: *damping,
