@@ -84,7 +84,7 @@ class Joint:
     def __init__(self, name, kind, parent, child, origin, axis=1.0, child_origin=None, loop=False,
                  mu=None, pin_radius=None, model="friction_circle", preload=0.0,
                  reaction_arm=None, dyn_friction=0.0, damping=0.0, stiction=0.0,
-                 from_geometry=False, z=0.0, child_z=0.0):
+                 from_geometry=False, z=0.0, child_z=0.0, mimic=None):
         self.name, self.kind, self.parent, self.child = name, kind, parent, child
         self.origin = origin
         self.axis = axis
@@ -92,6 +92,8 @@ class Joint:
         # offsets along the plane normal (links in parallel planes): no effect on a planar
         # analysis, written into the URDF only
         self.z, self.child_z = z, child_z
+        # (leader joint, multiplier, offset): q = multiplier q_leader + offset
+        self.mimic = mimic
         self.loop = loop
         self.mu, self.pin_radius, self.model = mu, pin_radius, model
         self.preload, self.reaction_arm = preload, reaction_arm
@@ -179,9 +181,16 @@ class Mechanism:
         rr = rot(phi) @ np.array(r[:2])
         return p + rr, v + cross2(w, rr), a + cross2(al, rr) - w * w * rr
 
-    def closure(self, st):
-        """Position, velocity, acceleration of the loop closures (parent side minus child side)."""
+    def closure(self, st, q, qd, qdd):
+        """Position, velocity, acceleration of the loop closures (parent side minus child side)
+        and of the mimic equations q_f - m q_l - offset = 0."""
         P, V, A = [], [], []
+        for j in self.tree:
+            if j.mimic is not None:
+                lead, m, off = j.mimic
+                P.append(q[j.name] - m * q[lead] - off)
+                V.append(qd[j.name] - m * qd[lead])
+                A.append(qdd[j.name] - m * qdd[lead])
         for j in self.loops:
             pp, pv, pa = self.point(st, j.parent, j.origin)
             cp, cv, ca = self.point(st, j.child, j.child_origin)
@@ -216,11 +225,11 @@ class Mechanism:
             for n in names:
                 e = dict(zero)
                 e[n] = 1.0
-                cols.append(self.closure(self.frames(q, e, zero))[1])
+                cols.append(self.closure(self.frames(q, e, zero), q, e, zero)[1])
             return np.array(cols).T  # rows: closure equations, columns: joints
 
         for _ in range(100):
-            g = self.closure(self.frames(q, zero, zero))[0]
+            g = self.closure(self.frames(q, zero, zero), q, zero, zero)[0]
             if np.max(np.abs(g)) < 1e-15 or (_ > 3 and np.max(np.abs(g)) < 1e-13):
                 break
             Gm = G(q)
@@ -239,7 +248,7 @@ class Mechanism:
             qd[n] = x
         qdd0 = dict(zero)
         qdd0[self.drive] = qdddrive
-        h = self.closure(self.frames(q, qd, qdd0))[2]
+        h = self.closure(self.frames(q, qd, qdd0), q, qd, qdd0)[2]
         qddv = np.linalg.solve(Gd, -h)
         qdd = dict(qdd0)
         for n, x in zip(dep, qddv):
@@ -288,7 +297,11 @@ class Mechanism:
             cols[j.name] = k
             k += 3 if j.kind == "fixed" else 2
         kdrive = k
-        n = k + 1
+        # one multiplier per mimic equation: a torque (force) pair on the follower's joint, and
+        # -multiplier times it on the leader's (its generalized force lambda * dc/dq)
+        mimics = [j for j in self.tree if j.mimic is not None]
+        kmimic = {j.name: kdrive + 1 + i for i, j in enumerate(mimics)}
+        n = k + 1 + len(mimics)
         assert n == 3 * nb, (n, nb)
         drive = next(j for j in self.joints if j.name == self.drive)
 
@@ -356,6 +369,24 @@ class Mechanism:
             u = self.prismatic_axis(st, drive)
             add_force(A, kdrive, drive.child, 1.0, pt, u)
             add_force(A, kdrive, drive.parent, -1.0, pt, u)
+
+        byname = {j.name: j for j in self.joints}
+
+        def add_effort(Amat, col, j, scale):
+            """A generalized force `scale` on joint j's coordinate."""
+            if j.kind == "revolute":
+                add_torque(Amat, col, j.child, scale * j.axis)
+                add_torque(Amat, col, j.parent, -scale * j.axis)
+            else:
+                pt, _ = self.joint_point(st, j)
+                u = self.prismatic_axis(st, j)
+                add_force(Amat, col, j.child, scale, pt, u)
+                add_force(Amat, col, j.parent, -scale, pt, u)
+
+        for j in mimics:
+            lead, m, _ = j.mimic
+            add_effort(A, kmimic[j.name], j, 1.0)
+            add_effort(A, kmimic[j.name], byname[lead], -m)
 
         relv = {j.name: self.rel_velocity(st, j) for j in self.joints}
 
@@ -466,6 +497,11 @@ def urdf_of(mech, comment=""):
         out.append('  <link name="ground"/>')
     for L in mech.links:
         out.append('  <link name="%s">' % L.name)
+        if L.mass == 0.0:
+            # a massless frame: no <inertial> (README, "Massless links")
+            out += collision_xml(L.collisions)
+            out.append('  </link>')
+            continue
         out.append('    <inertial>')
         out.append('      <origin xyz="%s %s 0" rpy="0 0 0"/>' % (fmt(L.com[0]), fmt(L.com[1])))
         out.append('      <mass value="%s"/>' % fmt(L.mass))
@@ -529,6 +565,9 @@ def urdf_of(mech, comment=""):
         if typ == "prismatic" and not j.loop:
             out.append('    <limit lower="-10" upper="10" effort="1e6" velocity="100"/>')
         out += friction(j)
+        if j.mimic is not None:
+            out.append('    <mimic joint="%s" multiplier="%s" offset="%s"/>'
+                       % (j.mimic[0], fmt(j.mimic[1]), fmt(j.mimic[2])))
         out.append('  </%s>' % tag)
     out.append('</robot>')
     return "\n".join(out) + "\n"
@@ -732,9 +771,21 @@ def slider_crank(name, arm=0.06, preload=15.0):
     return Mechanism(name, links, joints, "crank_joint")
 
 
+def four_bar_geared(name):
+    """The four-bar with a gear on the ground at (-0.12, 0.05) geared to the crank by a <mimic>
+    (q_gear = -0.5 q_crank + 0.3), with friction in its bearing and a load on it."""
+    mech = four_bar(name)
+    links = mech.links + [Link("gear", 0.6, (0.01, 0.0), 8e-4)]
+    joints = mech.joints + [
+        Joint("gear_joint", "revolute", "ground", "gear", (-0.12, 0.05, 0.0),
+              mu=0.2, pin_radius=0.012, mimic=("crank_joint", -0.5, 0.3))]
+    return Mechanism(name, links, joints, "crank_joint")
+
+
 def quick_return(name):
     """Inverted slider-crank (quick return): crank O-A (0.1 m, driven, axis -z) about the origin
-    with a counterweight welded to it (a fixed joint), rocker pivoted at C = (0, -0.25), a block
+    with a counterweight welded to it (a fixed joint), rocker pivoted at C = (0, -0.25), a massless
+    block (no <inertial>)
     sliding on the rocker along a line through A tilted from the rocker, pinned to the crank at A.
     All tree joints at 0 close the loop: the block sits at A."""
     cx, cy, r = 0.0, -0.25, 0.1
@@ -745,7 +796,7 @@ def quick_return(name):
              Link("rocker", 1.1, (0.22, 0.004), 0.02,
                   collisions=[("0 0 0", "1.5707963267948966 0 0",
                                '<cylinder radius="0.03" length="0.02"/>')]),
-             Link("block", 0.3, (0.005, 0.003), 1e-4),
+             Link("block", 0.0, (0.0, 0.0), 0.0),  # massless
              Link("counterweight", 0.8, (0.01, 0.02), 6e-4)]
     joints = [
         # the driven joint's axis is -z: the crank turns clockwise for a positive drive speed
@@ -877,6 +928,20 @@ def main():
                "(1 cm above) to a world point in the crank's plane",
                extra={"warnings": ["load_out_of_plane"]})
 
+    # a <mimic>: a gear driven through the crank (the mimic's torque is part of neither joint's
+    # reported reaction)
+    mech = four_bar_geared("four_bar_geared")
+    scen_g = {"schema": "tribo.scenario/1", "gravity": [0.0, -G0, 0.0],
+              "drive": {"joint": "crank_joint", "speed": "150rpm", "start": "7deg",
+                        "step": "10deg", "steps": 36},
+              "loads": [{"link": "gear", "force": [0.0, -40.0, 0.0], "point": [0.05, 0.0, 0.0]},
+                        {"link": "rocker", "force": [5.0, -20.0, 0.0], "point": [0.2, 0.0, 0.0]}]}
+    write_case("four_bar_geared", mech, scen_g,
+               constant_speed(150 * rpm, 7 * deg, 10 * deg, 36),
+               dict(fb_guess, gear_joint=0.3),
+               comment="four-bar with a gear geared to the crank by <mimic>, friction in every "
+               "joint")
+
     # 2. four-bar in the vertical x-z plane (axes along -y world) under the default gravity,
     #    a tabulated load against the crank angle with a direction, periodic past 360 deg.
     r0 = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # rpy (pi/2, 0, 0)
@@ -935,7 +1000,8 @@ def main():
     scen = {"schema": "tribo.scenario/1", "gravity": [0.0, -G0, 0.0],
             "drive": {"joint": "crank_joint", "speed": "1rev/s", "start": "3deg", "step": "10deg",
                       "steps": 36},
-            "loads": [{"link": "rocker", "force": [-30.0, 0.0, 0.0], "point": [0.4, 0.0, 0.0]}]}
+            "loads": [{"link": "rocker", "force": [-30.0, 0.0, 0.0], "point": [0.4, 0.0, 0.0]},
+                      {"link": "block", "force": [0.0, -8.0, 0.0], "point": [0.01, 0.005, 0.0]}]}
     write_case("quick_return", mech, scen, constant_speed(60 * rpm, 3 * deg, 10 * deg, 36),
                {"crank_joint": 0.0, "rocker_joint": 0.0, "block_slide": 0.0},
                comment="inverted slider-crank: a block sliding on a turning rocker, stiction "

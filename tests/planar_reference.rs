@@ -23,7 +23,8 @@
 //! load tabulated against time from a CSV column, pin radii and a reaction arm from collision
 //! geometry, a joint with `<dynamics>` only (`slider_driven`); a prismatic loop joint, whose
 //! reaction is reported at the child's joint point (`slider_crank_loop`); `--drive`, `--start`,
-//! `--step`, `--steps`, `--gravity` overriding the scenario (`four_bar_flags`). Unit strings vary;
+//! `--step`, `--steps`, `--gravity` overriding the scenario (`four_bar_flags`); a `<mimic>` gear
+//! with bearing friction (`four_bar_geared`); a massless link (`quick_return`'s block). Unit strings vary;
 //! the four-bar's coupler sits in a parallel plane (a spring-damper's length is then the 3-D
 //! distance of its points).
 //!
@@ -305,4 +306,12 @@ fn command_line_flags_override_the_scenarios_drive_and_gravity() {
 #[test]
 fn spring_joining_parallel_planes_warns_load_out_of_plane() {
     check_case("four_bar_spring_planes");
+}
+
+/// A `<mimic>` gear: its torque is a constraint between the two joints' coordinates (a torque
+/// pair on the follower, −multiplier times it on the leader), part of neither joint's reported
+/// reaction; the gear's bearing friction reaches the drive through it.
+#[test]
+fn mimic_gear_with_friction_in_its_bearing() {
+    check_case("four_bar_geared");
 }
