@@ -519,7 +519,8 @@ def urdf_of(mech, comment=""):
             if j.kind == "revolute":
                 if not j.from_geometry:
                     attrs += ' pin_radius="%s"' % fmt(j.pin_radius)
-                attrs += ' model="%s"' % j.model
+                if j.model != "friction_circle":  # the default
+                    attrs += ' model="%s"' % j.model
             if j.reaction_arm is not None and not j.from_geometry:
                 attrs += ' reaction_arm="%s"' % fmt(j.reaction_arm)
             if j.preload:
@@ -635,8 +636,9 @@ def applied_loads(mech, st, scen_loads, drive_pos, time):
         else:
             m = ld["magnitude"]
             if m["against"] == "angle":
-                assert m.get("unit") == "deg"
-                y = interp_periodic(m["points"], math.degrees(drive_pos), 360.0)
+                per = {"deg": 360.0, "rev": 1.0, "rad": 2.0 * math.pi}[m.get("unit", "rad")]
+                x = drive_pos * per / (2.0 * math.pi)
+                y = interp_periodic(m["points"], x, per)
             else:
                 assert m["against"] == "time" and m.get("unit") == "ms"
                 assert m.get("periodic") is False
@@ -1057,7 +1059,11 @@ def main():
     mech = four_bar("four_bar_trajectory")
     scen = {"schema": "tribo.scenario/1", "gravity": [0.0, -G0, 0.0],
             "trajectory": {"csv": "trajectory.csv"},
-            "loads": [{"link": "coupler", "force": [12.0, -35.0, 0.0], "point": [0.2, 0.03, 0.0]}]}
+            "loads": [{"link": "coupler", "force": [12.0, -35.0, 0.0], "point": [0.2, 0.03, 0.0]},
+                      # against the trajectory's angle, in revolutions (periodic, period 1 rev)
+                      {"link": "rocker", "point": [0.2, 0.0, 0.0], "direction": [0.0, 1.0, 0.0],
+                       "magnitude": {"points": [[0.1, 5.0], [0.45, -15.0], [0.8, 30.0]],
+                                     "against": "angle", "unit": "rev"}}]}
     write_case("four_bar_trajectory", mech, scen,
                [(t - t0, th(t), thd(t), thdd(t)) for t in times], fb_guess,
                comment="four-bar driven by a CSV trajectory with .vel and .acc columns "
