@@ -635,7 +635,10 @@ def applied_loads(mech, st, scen_loads, drive_pos, time):
             f3 = np.array(ld["force"])
         else:
             m = ld["magnitude"]
-            if m["against"] == "angle":
+            if m["against"] == "angle" and m.get("unit") == "mm":
+                # a prismatic drive's position: clamped at the ends by default
+                y = interp_clamped(m["points"], drive_pos * 1000.0)
+            elif m["against"] == "angle":
                 per = {"deg": 360.0, "rev": 1.0, "rad": 2.0 * math.pi}[m.get("unit", "rad")]
                 x = drive_pos * per / (2.0 * math.pi)
                 y = interp_periodic(m["points"], x, per)
@@ -1019,7 +1022,11 @@ def main():
             "loads": [{"link": "piston", "point": [0.02, 0.01, 0.0], "direction": [-1.0, 0.2, 0.0],
                        "magnitude": {"csv": "load.csv", "against": "time", "unit": "ms",
                                      "column": "p", "scale": 2.0, "periodic": False,
-                                     "table": table}}]}
+                                     "table": table}},
+                      # against the slider's position in mm, clamped beyond -40 mm
+                      {"link": "rod", "point": [0.1, 0.0, 0.0], "direction": [0.0, 1.0, 0.0],
+                       "magnitude": {"points": [[-40.0, 60.0], [-20.0, -30.0], [0.0, 10.0]],
+                                     "against": "angle", "unit": "mm"}}]}
     write_case("slider_driven", mech, scen,
                constant_speed(-0.5, -0.002, -0.004, 15),
                {"crank_joint": 0.0, "crank_pin": 0.0, "slider": 0.0},

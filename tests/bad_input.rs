@@ -254,6 +254,12 @@ const CASES: &[Case] = &[
     case(DRIVE, "", Flags(&["--scenario", "@scenario", "--start", "5cm"]), None, &["the drive's start for continuous joint `crank_joint` must be an angle", "set it with --start"]),
     case(LOADS, "scenario_unknown_link.json", Scenario, Some("scenario_unknown_link.json:6:14"), &["unknown link `pistn`", "ground, crank, rod, piston)"]),
     case(LOADS, "scenario_unknown_spring_link.json", Scenario, Some("scenario_unknown_spring_link.json:6:31"), &["unknown link `wrld`", "or `world`"]),
+    // Regression (angle_table_unit_must_fit_the_drive): an `angle` table's abscissa is the drive's
+    // position; its unit was never checked against the driven joint, so a slider's table in deg,
+    // or without a unit (rad, periodic over 2π "m"), and a crank's in mm, were silently misread.
+    case(LOADS, "scenario_angle_table_slider_default_unit.json", Scenario, Some("scenario_angle_table_slider_default_unit.json:6:108"), &["`loads[0].magnitude` is an `angle` table against the prismatic drive `slider`", "needs a length `unit` (m, cm or mm)"]),
+    case(LOADS, "scenario_angle_table_slider_deg.json", Scenario, Some("scenario_angle_table_slider_deg.json:6:124"), &["`loads[0].magnitude.unit` is an angle, but the drive `slider` is prismatic"]),
+    case(LOADS, "scenario_angle_table_crank_mm.json", Scenario, Some("scenario_angle_table_crank_mm.json:6:121"), &["`loads[0].magnitude.unit` is a length, but the drive `crank_joint` is continuous"]),
     case(DOF, "two_dof_under_driven.json", With("two_dof.urdf", &[]), Some("two_dof_under_driven.json:3:12"), &["the mechanism has 2 degrees of freedom but the scenario drives 1 (shoulder)"]),
     case(DOF, "scenario_over_driven.json", Scenario, Some("traj_over_driven.csv:1:6"), &["the scenario drives 2 joints (crank_joint, slider): it is over-driven"]),
     case(MESH, "mesh_missing.json", With("mesh_missing.urdf", &[]), Some("mesh_missing.urdf:15:5"), &["prismatic joint 'guide'", "cannot be read", "add reaction_arm="]),

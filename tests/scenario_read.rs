@@ -376,6 +376,8 @@ fn table(x: &[f64], y: &[f64], period: Option<f64>) -> ForceTable {
         x: x.to_vec(),
         y: y.to_vec(),
         period,
+        unit: None,
+        against_pos: None,
     }
 }
 

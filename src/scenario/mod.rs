@@ -7,7 +7,7 @@
 pub mod read;
 
 use crate::error::SourcePos;
-use crate::units::Quantity;
+use crate::units::{Dim, Quantity};
 use nalgebra::{Unit, Vector3};
 use std::path::PathBuf;
 
@@ -156,6 +156,14 @@ pub struct ForceTable {
     pub y: Vec<f64>,
     /// Period of the abscissa (2π for a table over one revolution); None = clamp at the ends.
     pub period: Option<f64>,
+    /// The dimension of the `unit` as written, and where (None: no `unit`, so rad for an angle
+    /// table and s for a time table). An angle table's abscissa is the drive's position, so the
+    /// scene checks this against the driven joint: a length for a prismatic drive, an angle
+    /// otherwise.
+    pub unit: Option<(Dim, Option<SourcePos>)>,
+    /// Where `against` was written, for messages about the abscissa (None when not read from a
+    /// scenario file).
+    pub against_pos: Option<SourcePos>,
 }
 
 impl ForceTable {

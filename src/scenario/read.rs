@@ -784,10 +784,13 @@ fn table(at: At, direction: Unit<Vector3<f64>>) -> Result<ForceTable> {
             )))
         }
     };
-    let (factor, unit_dim) = match o.get("unit") {
-        Some(u) => table_unit(&u, axis)?,
-        None if axis == TableAxis::DriveAngle => (1.0, Dim::Angle),
-        None => (1.0, Dim::Time),
+    let (factor, unit_dim, unit) = match o.get("unit") {
+        Some(u) => {
+            let (factor, dim) = table_unit(&u, axis)?;
+            (factor, dim, Some((dim, Some(u.pos()))))
+        }
+        None if axis == TableAxis::DriveAngle => (1.0, Dim::Angle, None),
+        None => (1.0, Dim::Time, None),
     };
     let scale = match o.get("scale") {
         Some(s) => s.number()?,
@@ -848,6 +851,8 @@ fn table(at: At, direction: Unit<Vector3<f64>>) -> Result<ForceTable> {
         x,
         y,
         period,
+        unit,
+        against_pos: Some(against.pos()),
     })
 }
 

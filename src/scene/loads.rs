@@ -3,9 +3,11 @@
 
 use super::Warning;
 use crate::constraints::Model;
+use crate::error::SourcePos;
 use crate::error::{Error, Result};
-use crate::model::{LinkId, Mechanism};
-use crate::scenario::{ForceTable, ForceValue, Load, Named, Scenario};
+use crate::model::{JointKind, LinkId, Mechanism};
+use crate::scenario::{Drive, ForceTable, ForceValue, Load, Named, Scenario, TableAxis};
+use crate::units::Dim;
 use nalgebra::{Point3, Vector3};
 
 /// The force of an [`AppliedLoad::Force`].
@@ -70,6 +72,50 @@ fn resolve_link(mech: &Mechanism, named: &Named, allow_world: bool) -> Result<Op
     })
 }
 
+/// An angle table's abscissa is the drive's position: its `unit` must fit the driven joint (a
+/// length for a prismatic drive, an angle otherwise), and a prismatic drive's table needs its
+/// unit written, since the default (rad, periodic over a turn) means nothing for a slider.
+fn check_abscissa(
+    mech: &Mechanism,
+    scenario: &Scenario,
+    k: usize,
+    t: &ForceTable,
+) -> Result<ForceTable> {
+    if t.axis != TableAxis::DriveAngle {
+        return Ok(t.clone());
+    }
+    let drive = match &scenario.drive {
+        Drive::Constant { joint, .. } => Some(joint),
+        Drive::Trajectory(tr) => tr.columns.first().map(|c| &c.joint),
+    };
+    let Some((name, kind)) = drive.and_then(|j| {
+        mech.joint_id(&j.name)
+            .map(|id| (j.name.as_str(), mech.joints[id].kind))
+    }) else {
+        return Ok(t.clone()); // an unknown drive joint is reported by the drive's own check
+    };
+    let prismatic = kind == JointKind::Prismatic;
+    let fail = |pos: &Option<SourcePos>, msg: String| match pos {
+        Some(p) => Err(Error::input_at(p.clone(), msg)),
+        None => Err(Error::input(msg)),
+    };
+    match (&t.unit, prismatic) {
+        (Some((Dim::Angle, pos)), true) => fail(
+            pos,
+            format!("`loads[{k}].magnitude.unit` is an angle, but the drive `{name}` is prismatic: an `angle` table's abscissa is the drive's position, in m, cm or mm"),
+        ),
+        (Some((Dim::Length, pos)), false) => fail(
+            pos,
+            format!("`loads[{k}].magnitude.unit` is a length, but the drive `{name}` is {}: an `angle` table's abscissa is the drive's angle, in rad, deg or rev", kind.name()),
+        ),
+        (None, true) => fail(
+            &t.against_pos,
+            format!("`loads[{k}].magnitude` is an `angle` table against the prismatic drive `{name}`: it needs a length `unit` (m, cm or mm), its abscissa being the drive's position"),
+        ),
+        _ => Ok(t.clone()),
+    }
+}
+
 pub fn resolve(
     mech: &Mechanism,
     model: &dyn Model,
@@ -90,7 +136,7 @@ pub fn resolve(
                         model.out_of_model(f).abs() / f.norm().max(f64::MIN_POSITIVE),
                     ),
                     ForceValue::Table(t) => (
-                        ForceKind::Table(t.clone()),
+                        ForceKind::Table(check_abscissa(mech, scenario, k, t)?),
                         model.out_of_model(&t.direction.into_inner()).abs(),
                     ),
                 };
