@@ -1070,7 +1070,13 @@ def main():
                       # against the trajectory's angle, in revolutions (periodic, period 1 rev)
                       {"link": "rocker", "point": [0.2, 0.0, 0.0], "direction": [0.0, 1.0, 0.0],
                        "magnitude": {"points": [[0.1, 5.0], [0.45, -15.0], [0.8, 30.0]],
-                                     "against": "angle", "unit": "rev"}}]}
+                                     "against": "angle", "unit": "rev"}},
+                      # against time: the report's time, from 0 at the first sample although the
+                      # CSV's clock starts at 0.2 s (clamped, in ms)
+                      {"link": "crank", "point": [0.08, 0.0, 0.0], "direction": [1.0, 0.0, 0.0],
+                       "magnitude": {"points": [[50.0, 0.0], [150.0, 25.0], [300.0, -10.0]],
+                                     "against": "time", "unit": "ms", "periodic": False,
+                                     "table": [[50.0, 0.0], [150.0, 25.0], [300.0, -10.0]]}}]}
     write_case("four_bar_trajectory", mech, scen,
                [(t - t0, th(t), thd(t), thdd(t)) for t in times], fb_guess,
                comment="four-bar driven by a CSV trajectory with .vel and .acc columns "
