@@ -16,7 +16,8 @@
 //! angle with a direction, periodic, at a negative speed (`four_bar_vertical`); the default gravity
 //! out of the plane of an x-y mechanism (`four_bar_default_gravity`); a slider with `reaction_arm`,
 //! `preload` and `<dynamics>` carrying a moment (`slider_crank_arm`); a trajectory CSV with and
-//! without `.vel`/`.acc` columns starting at t = 0.2 s on a non-uniform grid
+//! without `.vel`/`.acc` columns starting at t = 0.2 s on a non-uniform grid, with an angle table
+//! in revolutions and a time table (evaluated at the report's time, from 0)
 //! (`four_bar_trajectory`, `four_bar_trajectory_positions`); a prismatic joint on a turning parent
 //! with a tilted axis, the stiction ramp, a fixed joint and a driven joint whose axis is −z
 //! and its pin radius from the ground's collision cylinder (`quick_return`); a prismatic drive, a
