@@ -41,6 +41,16 @@ const HISTORY: usize = 3;
 const ZERO_SPEED: f64 = 1e-10;
 /// Largest change of a driven angle (rad) taken in one assembly step; longer moves are split.
 const MAX_ANGLE_STEP: f64 = 0.2;
+/// A Newton correction longer than this times the predicted move counts as a jump to another
+/// assembly branch (a prediction on the branch is wrong by a small fraction of its move).
+const BRANCH_JUMP: f64 = 0.5;
+/// Correction (rad, or length over the length scale) always accepted, for moves near zero.
+const ASSEMBLY_FLOOR: f64 = 1e-6;
+/// Smallest continuation step, as a fraction of the first (the path then crosses a singular
+/// position, or the drive position is out of reach).
+const MIN_PIECE: f64 = 1e-3;
+/// Bound on the continuation steps tried for one sample.
+const MAX_ATTEMPTS: usize = 10_000;
 /// Pivot ratio of φ_q below which a sample is flagged as near a singular position.
 const NEAR_SINGULAR: f64 = 1e-8;
 
@@ -142,19 +152,33 @@ impl<'s> Analysis<'s> {
     }
 
     /// Moves the configuration to sample `k`: assembly from the URDF configuration for the first
-    /// sample, a Taylor prediction from the previous one after that; long moves in small steps.
+    /// sample, a Taylor prediction from the previous one after that.
+    ///
+    /// The prediction is corrected by Newton ([`Kinematics::solve_position`]). It is accepted when
+    /// Newton converges and moves `q` by less than [`BRANCH_JUMP`] times the predicted move: a
+    /// corrector that travels further than the prediction has left the branch the mechanism was on
+    /// (Newton landing on the other assembly mode). Otherwise, and for the first sample, the move
+    /// is made by [`Self::continue_drives`], in small steps of the drive coordinates.
     fn position(&mut self, k: usize) -> Result<()> {
         let model = self.model();
         let from: Vec<f64> = if let Some(last) = self.last_solved {
             // From the last sample that was solved (the previous one, unless it was skipped).
             let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
-            self.kin.predict(model, dt);
+            let start = self.kin.q.clone();
+            let moved = self.kin.predict(model, dt);
+            self.set_targets(k);
+            match self.kin.solve_position(model, &self.targets) {
+                Ok(_) if self.kin.correction <= BRANCH_JUMP * moved + ASSEMBLY_FLOOR => {
+                    return Ok(())
+                }
+                _ => self.kin.q = start,
+            }
             self.scene.schedule.samples[last].position.clone()
         } else {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
             let q0 = model.q0();
             let zero = vec![0.0; model.nv()];
-            let here: Vec<f64> = model
+            model
                 .drivers()
                 .iter()
                 .map(|d| {
@@ -163,26 +187,105 @@ impl<'s> Analysis<'s> {
                         .expect("driven joints have a coordinate")
                         .0
                 })
-                .collect();
-            let reference = DriveTargets {
-                position: here.clone(),
-                velocity: vec![0.0; here.len()],
-                acceleration: vec![0.0; here.len()],
-            };
-            self.kin
-                .solve_position(model, &reference)
-                .map_err(|f| self.no_assembly(k, f, true))?;
-            here
+                .collect()
         };
+        let first = self.last_solved.is_none();
+        let reference = DriveTargets {
+            position: from.clone(),
+            velocity: vec![0.0; from.len()],
+            acceleration: vec![0.0; from.len()],
+        };
+        // Also factorises φ_q at the start, which the continuation's tangent needs.
+        self.kin
+            .solve_position(model, &reference)
+            .map_err(|f| self.no_assembly(k, f, first))?;
         self.set_targets(k);
         let to = self.targets.position.clone();
-        let length = model.length_scale();
-        let span = self
-            .scene
+        self.continue_drives(&from, &to)
+            .map_err(|f| self.no_assembly(k, f, false))?;
+        // Exactly at the targets (the last step ends there up to rounding).
+        self.kin
+            .solve_position(model, &self.targets)
+            .map_err(|f| self.no_assembly(k, f, false))?;
+        Ok(())
+    }
+
+    /// Continuation in the drive coordinates from the solved configuration at `from` (φ_q
+    /// factorised there) to `to`: the drives move along the segment s ∈ [0, 1], each step
+    /// predicted to second order along the path (q′ and q″ with respect to s, from the velocity
+    /// and acceleration equations with drive rate `to − from` and no drive acceleration) and
+    /// corrected by Newton. A step is halved when Newton fails or travels further than
+    /// [`BRANCH_JUMP`] times the predicted move (a jump to another branch), down to
+    /// [`MIN_PIECE`] of the segment; a step that small is accepted whenever Newton converges (the
+    /// path crosses a singular position there, where the branches meet).
+    fn continue_drives(&mut self, from: &[f64], to: &[f64]) -> Result<(), AssemblyFailure> {
+        let model = self.model();
+        let span = self.span(from, to);
+        let max_piece = 1.0 / span.ceil().max(1.0);
+        let mut piece = max_piece;
+        let mut s = 0.0;
+        let tangent_targets = DriveTargets {
+            position: to.to_vec(),
+            velocity: from.iter().zip(to).map(|(a, b)| b - a).collect(),
+            acceleration: vec![0.0; to.len()],
+        };
+        let mut attempts = 0;
+        while s < 1.0 - 1e-12 {
+            // q′, q″ at the current point, then the steps from it.
+            self.kin.solve_rates(model, &tangent_targets);
+            let (start, dq, ddq) = (
+                self.kin.q.clone(),
+                self.kin.v.clone(),
+                self.kin.vdot.clone(),
+            );
+            loop {
+                attempts += 1;
+                let h = piece.min(1.0 - s);
+                let mut dv = dq.clone();
+                dv.axpy(0.5 * h, &ddq, 1.0);
+                self.kin.q.copy_from(&start);
+                model.integrate(self.kin.q.as_mut_slice(), dv.as_slice(), h);
+                let moved = self.kin.scaled_norm(model, &dv) * h;
+                let mid = DriveTargets {
+                    position: from
+                        .iter()
+                        .zip(to)
+                        .map(|(a, b)| a + (b - a) * (s + h))
+                        .collect(),
+                    ..Default::default()
+                };
+                let result = self.kin.solve_position(model, &mid);
+                let smallest = piece <= MIN_PIECE * max_piece || attempts > MAX_ATTEMPTS;
+                match result {
+                    Ok(_)
+                        if smallest
+                            || self.kin.correction <= BRANCH_JUMP * moved + ASSEMBLY_FLOOR =>
+                    {
+                        s += h;
+                        piece = (2.0 * piece).min(max_piece);
+                        break;
+                    }
+                    Err(f) if smallest => {
+                        self.kin.q.copy_from(&start);
+                        return Err(f);
+                    }
+                    // Not a round factor: halving would keep landing on the same drive value.
+                    _ => piece *= 0.4,
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The largest drive move from `from` to `to` in units of the assembly step ([`MAX_ANGLE_STEP`]
+    /// rad, a quarter of the length scale for prismatic drives).
+    fn span(&self, from: &[f64], to: &[f64]) -> f64 {
+        let length = self.model().length_scale();
+        self.scene
             .schedule
             .joints
             .iter()
-            .zip(from.iter().zip(&to))
+            .zip(from.iter().zip(to))
             .fold(0.0f64, |m, (&j, (a, b))| {
                 let unit = if self.scene.mechanism.joints[j].kind == JointKind::Prismatic {
                     0.25 * length
@@ -190,28 +293,7 @@ impl<'s> Analysis<'s> {
                     MAX_ANGLE_STEP
                 };
                 m.max((b - a).abs() / unit)
-            });
-        let first = self.last_solved.is_none();
-        let pieces = if first || span > 1.0 {
-            span.ceil().max(1.0) as usize
-        } else {
-            1
-        };
-        for p in 1..pieces {
-            let f = p as f64 / pieces as f64;
-            let mid = DriveTargets {
-                position: from.iter().zip(&to).map(|(a, b)| a + (b - a) * f).collect(),
-                velocity: self.targets.velocity.clone(),
-                acceleration: self.targets.acceleration.clone(),
-            };
-            self.kin
-                .solve_position(model, &mid)
-                .map_err(|e| self.no_assembly(k, e, false))?;
-        }
-        self.kin
-            .solve_position(model, &self.targets)
-            .map_err(|e| self.no_assembly(k, e, false))?;
-        Ok(())
+            })
     }
 
     fn no_assembly(&self, k: usize, f: AssemblyFailure, reference: bool) -> Error {
@@ -299,6 +381,40 @@ impl<'s> Analysis<'s> {
             &mut self.solver,
             &mut lambda,
         );
+        // The paper's method and the fixed point can give up (not converge, diverge, meet a
+        // singular secant matrix) where the equations have a solution: only Newton's failure is a
+        // diagnosis. Where Newton solves, its solution is reported and the sample flagged.
+        let solution = match solution {
+            Err(f)
+                if opts.method != Method::Newton
+                    && !matches!(f, Failure::SingularPosition { .. }) =>
+            {
+                let spent = match f {
+                    Failure::NoConvergence { iterations, .. }
+                    | Failure::Diverged { iterations } => iterations,
+                    _ => 0,
+                };
+                self.method = Method::Newton;
+                lambda.copy_from(&frictionless);
+                let newton = solve::solve(
+                    &problem,
+                    Method::Newton,
+                    opts.criterion,
+                    false,
+                    &mut self.kin.lu,
+                    &mut self.solver,
+                    &mut lambda,
+                );
+                if newton.is_ok() {
+                    flags.push(format!("solved_by:{}", Method::Newton.name()));
+                }
+                newton.map(|mut s| {
+                    s.iterations += spent;
+                    s
+                })
+            }
+            other => other,
+        };
         let solution = match solution {
             Ok(s) => s,
             // Past self-locking Newton finds no solution rather than a singular matrix: say which
@@ -315,6 +431,18 @@ impl<'s> Analysis<'s> {
             }
             Err(f) => return Err(self.no_solution(k, f)),
         };
+        // Several solutions of the friction equations (see `solve::uniqueness` for the criterion).
+        // The paper's method and Newton left W of this problem in the workspace.
+        let orientation = solve::uniqueness::orientation(
+            &problem,
+            &lambda,
+            self.method != Method::FixedPoint,
+            &mut self.kin.lu,
+            &mut self.solver,
+        );
+        if let Some(flag) = solve::uniqueness::flag(&problem, orientation) {
+            flags.push(flag.to_string());
+        }
         if self.kin.lu.pivot_ratio() < NEAR_SINGULAR {
             flags.push("near_singular_position".to_string());
         }

@@ -17,17 +17,18 @@
 //!   must be a small minority (at most 2 % of the cases for Newton, and no case that another method
 //!   solves; the paper's method and the fixed point may give up where Newton solves, at most 5 %).
 //!
-//! Three bugs the property tests found are tolerated, each within a budget of its own, until they
-//! are fixed (each has an ignored regression test at the end of this file, and the run prints
-//! every occurrence; `TRIBO_PROPTEST_DUMP=DIR` writes the URDF and scenario of each to DIR):
+//! Three bugs the property tests found have regression tests at the end of this file, and their
+//! budgets are now 0 (the run still prints every occurrence; `TRIBO_PROPTEST_DUMP=DIR` writes the
+//! URDF and scenario of each to DIR):
 //! * "no assembly" of a Grashof crank-rocker or a slider-crank, which assemble at every crank
 //!   angle (`crank_rocker_assembles_at_30_degree_steps`);
 //! * the paper's method claiming self-locking ("the equations have no solution") where Newton
 //!   finds a solution that balances power, with a preload or `<dynamics friction>`
-//!   (`paper_method_does_not_claim_self_locking_with_a_preload`);
+//!   (`paper_method_does_not_claim_self_locking_with_a_preload`); the weaker methods now fall back
+//!   to Newton, flagging the sample `solved_by:newton` (counted, for the record);
 //! * two methods reporting different solutions that both solve the equations (several solutions
-//!   of the friction problem at a sample, reported without a flag:
-//!   `several_friction_solutions_are_reported`).
+//!   of the friction problem at a sample): allowed only where one of the reports flags the sample
+//!   (`several_friction_solutions_are_reported`).
 //!
 //! The mechanisms: lengths on a random overall scale (1 cm to 10 m), masses (log-uniform, 0.01 to
 //! 100 kg), centres of mass off the pin line, inertias with a rotated principal frame, speeds 10 to
@@ -900,17 +901,22 @@ struct Tally {
     /// Newton refused, the paper's method or the fixed point solved: must not happen.
     newton_only_refused: AtomicUsize,
     /// Newton found no assembly, but every generated mechanism assembles at every crank angle
-    /// (known bug: `crank_rocker_assembles_at_30_degree_steps`).
+    /// (fixed bug, budget 0: `crank_rocker_assembles_at_30_degree_steps`).
     false_assembly: AtomicUsize,
     /// The paper's method or the fixed point gave up (did not converge, diverged) where Newton
     /// solved: allowed, they are the weaker methods.
     gave_up: AtomicUsize,
     /// The paper's method or the fixed point claimed self-locking (no solution) where Newton found
-    /// one that balances power (known bug: `paper_method_does_not_claim_self_locking_with_a_preload`).
+    /// one that balances power (fixed bug, budget 0: `paper_method_does_not_claim_self_locking_with_a_preload`).
     false_self_locking: AtomicUsize,
     /// Cases where another method found a different solution, which solves the equations too
-    /// (several solutions; known gap: `several_friction_solutions_are_reported`).
+    /// (several solutions, not flagged; budget 0: `several_friction_solutions_are_reported`).
     non_unique: AtomicUsize,
+    /// Samples of the paper's method or the fixed point solved by Newton instead (flag
+    /// `solved_by:newton`), for the record.
+    fallbacks: AtomicUsize,
+    /// Newton's samples flagged as (possibly) not unique, for the record.
+    flagged_non_unique: AtomicUsize,
     examples: std::sync::Mutex<Vec<String>>,
 }
 
@@ -923,12 +929,11 @@ impl Tally {
     }
 }
 
-/// Known bugs tolerated by the property tests until they are fixed, as a fraction of the cases
-/// (measured: about 0.1 %, 1.5 % and 0.1 % with the default seed). Each has an ignored regression
-/// test that fails until it is fixed; then set its budget to 0.
-const KNOWN_FALSE_ASSEMBLY: f64 = 0.005;
-const KNOWN_FALSE_SELF_LOCKING: f64 = 0.03;
-const KNOWN_NON_UNIQUE: f64 = 0.005;
+/// Budgets of the bugs the property tests found, as a fraction of the cases (measured before the
+/// fixes: about 0.1 %, 1.5 % and 0.1 % with the default seed; 0 since). Each has a regression test.
+const KNOWN_FALSE_ASSEMBLY: f64 = 0.0;
+const KNOWN_FALSE_SELF_LOCKING: f64 = 0.0;
+const KNOWN_NON_UNIQUE: f64 = 0.0;
 
 /// A refusal must be a `NoSolution` whose message names its sample and a cause.
 fn acceptable_refusal(e: &tribo::Error) -> Result<String, TestCaseError> {
@@ -1154,7 +1159,7 @@ fn check_case(
             let msg = acceptable_refusal(&e)?;
             if msg.contains("no assembly") || msg.contains("cannot assemble") {
                 let n = tally.false_assembly.fetch_add(1, Ordering::Relaxed);
-                tally.note("newton, no assembly (known bug)", &msg);
+                tally.note("newton, no assembly", &msg);
                 dump(&format!("{family}_assembly_{n}"), urdf, &text, &msg);
                 return Ok(());
             }
@@ -1178,10 +1183,23 @@ fn check_case(
     let mut path = String::new();
     all_finite(&newton.to_json(), &mut path).map_err(TestCaseError::fail)?;
     power_balance(&mech, &newton, gravity, omega, loads, hinges)?;
+    let count = |r: &Report, what: &str| {
+        r.steps
+            .iter()
+            .filter(|s| s.flags.iter().any(|f| f.contains(what)))
+            .count()
+    };
+    let flagged = count(&newton, "unique") + count(&newton, "solutions");
+    tally
+        .flagged_non_unique
+        .fetch_add(flagged, Ordering::Relaxed);
     let mut non_unique = false;
     for method in [Method::Paper, Method::FixedPoint] {
         match run(&scene, method) {
             Ok(other) => {
+                tally
+                    .fallbacks
+                    .fetch_add(count(&other, "solved_by:"), Ordering::Relaxed);
                 all_finite(&other.to_json(), &mut path).map_err(TestCaseError::fail)?;
                 if let Err(disagreement) = agree(&newton, &other, method.name()) {
                     // Two different answers are acceptable only if both solve the equations: the
@@ -1200,20 +1218,21 @@ fn check_case(
                             method.name()
                         )));
                     }
-                    if !non_unique {
+                    // Then the samples where they differ must say so (a flag on either report).
+                    if !non_unique && !flagged_where_different(&newton, &other) {
                         let n = tally.non_unique.fetch_add(1, Ordering::Relaxed);
                         let msg = disagreement.to_string();
-                        tally.note("several solutions (known gap)", &msg);
+                        tally.note("several solutions, not flagged", &msg);
                         dump(&format!("{family}_non_unique_{n}"), urdf, &text, &msg);
+                        non_unique = true;
                     }
-                    non_unique = true;
                 }
             }
             Err(e) => {
                 let msg = acceptable_refusal(&e)?;
                 // Newton's solution balances power: "no solution" is false.
                 let (counter, what) = if msg.contains("self-locking") {
-                    (&tally.false_self_locking, "false self-locking (known bug)")
+                    (&tally.false_self_locking, "false self-locking")
                 } else {
                     (&tally.gave_up, "gave up")
                 };
@@ -1229,6 +1248,31 @@ fn check_case(
         }
     }
     Ok(())
+}
+
+/// Whether every sample where the two reports' drive efforts differ (beyond 1e-8 of the
+/// trajectory's largest effort) carries a flag of several or possibly several solutions in one of
+/// them.
+fn flagged_where_different(a: &Report, b: &Report) -> bool {
+    let scale = a
+        .steps
+        .iter()
+        .flat_map(|s| s.drive_efforts.0.iter().map(|e| e.1.abs()))
+        .fold(0.0f64, f64::max);
+    let says = |flags: &[String]| {
+        flags
+            .iter()
+            .any(|f| f.contains("unique") || f.contains("solutions"))
+    };
+    a.steps.iter().zip(&b.steps).all(|(sa, sb)| {
+        let differ = sa
+            .drive_efforts
+            .0
+            .iter()
+            .zip(&sb.drive_efforts.0)
+            .any(|(x, y)| (x.1 - y.1).abs() > 1e-8 * scale);
+        !differ || says(&sa.flags) || says(&sb.flags)
+    })
 }
 
 fn finish(tally: &Tally) {
@@ -1248,7 +1292,10 @@ fn finish(tally: &Tally) {
     eprintln!(
         "{family}: {cases} cases; Newton refused {refused} (and {false_assembly} false 'no \
          assembly'); the other methods gave up {gave_up} times and claimed self-locking falsely \
-         {false_locking} times; {non_unique} cases with several solutions"
+         {false_locking} times; {non_unique} cases with several solutions not flagged; {} \
+         samples of theirs solved by Newton instead; {} of Newton's samples flagged as not unique",
+        get(&tally.fallbacks),
+        get(&tally.flagged_non_unique),
     );
     for e in tally.examples.lock().unwrap().iter() {
         eprintln!("  {e}");
@@ -1330,8 +1377,7 @@ fn random_slider_cranks() {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Regression tests of the bugs the property tests found (ignored until fixed; then drop the
-// matching budget above to 0)
+// Regression tests of the bugs the property tests found (fixed; their budgets above are 0)
 // ------------------------------------------------------------------------------------------------
 
 /// A Grashof crank-rocker (crank 0.7, coupler 0.9, rocker 1.0, ground 0.9: s + l = 1.7 < p + q =
@@ -1340,8 +1386,9 @@ fn random_slider_cranks() {
 /// sample 1 (30°). A single sample at 30°, or 25° steps, succeed: the continuation from one sample
 /// to the next (`Analysis::position`: Taylor prediction over the whole step, then the step split
 /// in pieces of at most 0.2 rad started from that prediction) loses the loop. No friction, no loads.
+/// Fixed: the result must also be on the same assembly branch as a run in 5° steps (the samples at
+/// the same crank angles agree), not merely assembled.
 #[test]
-#[ignore = "bug: reachable crank-rocker configuration reported as 'no assembly' (30° steps)"]
 fn crank_rocker_assembles_at_30_degree_steps() {
     let inertial = |x: f64| {
         format!(
@@ -1364,13 +1411,23 @@ fn crank_rocker_assembles_at_30_degree_steps() {
         inertial(0.45),
         inertial(0.5)
     );
-    let scenario = r#"{"gravity": [0, 0, 0],
-        "drive": {"joint": "crank_joint", "speed": 1.0, "start": "0deg", "step": "30deg", "steps": 12}}"#;
-    let mech = tribo::urdf::parse_urdf(&urdf, Path::new("crank_rocker.urdf")).unwrap();
-    let scen =
-        tribo::scenario::read::parse_scenario(scenario, Path::new("crank_rocker.json")).unwrap();
-    let scene = Scene::new(mech, &scen, ModelChoice::Auto).unwrap();
-    if let Err(e) = run(&scene, Method::Newton) {
+    let analyse = |step: &str, steps: usize| {
+        let scenario = format!(
+            r#"{{"gravity": [0, 0, 0],
+        "drive": {{"joint": "crank_joint", "speed": 1.0, "start": "0deg", "step": "{step}", "steps": {steps}}}}}"#
+        );
+        let mech = tribo::urdf::parse_urdf(&urdf, Path::new("crank_rocker.urdf")).unwrap();
+        let scen = tribo::scenario::read::parse_scenario(&scenario, Path::new("crank_rocker.json"))
+            .unwrap();
+        let scene = Scene::new(mech, &scen, ModelChoice::Auto).unwrap();
+        run(&scene, Method::Newton).unwrap_or_else(|e| panic!("{step} steps: {e}"))
+    };
+    let coarse = analyse("30deg", 12);
+    let fine = analyse("5deg", 72);
+    let mut every_sixth = fine.clone();
+    every_sixth.steps = fine.steps.iter().step_by(6).cloned().collect();
+    assert_eq!(every_sixth.steps.len(), coarse.steps.len());
+    if let Err(e) = agree(&every_sixth, &coarse, "30° steps against 5° steps") {
         panic!("{e}");
     }
 }
@@ -1383,7 +1440,6 @@ fn crank_rocker_assembles_at_30_degree_steps() {
 /// law), and `solve::unsatisfiable_friction` then tests subsets of the terms but never the full set:
 /// every joint "locks together" when the full set is solvable too.
 #[test]
-#[ignore = "bug: --method paper claims self-locking where Newton solves (slider preload)"]
 fn paper_method_does_not_claim_self_locking_with_a_preload() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/slider_crank.urdf");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -1421,7 +1477,6 @@ fn paper_method_does_not_claim_self_locking_with_a_preload() {
 /// −17.33 N·m with −4.19 N. Both have a residual below 1e-15 and both balance power. The report
 /// gives one of them without a word. Expected: the sample is flagged (or refused) as not unique.
 #[test]
-#[ignore = "gap: several solutions of the friction equations are not reported"]
 fn several_friction_solutions_are_reported() {
     let urdf = r#"<?xml version="1.0"?>
 <robot name="random_slider_crank" xmlns:tribo="urn:tribo:urdf:1">
@@ -1473,12 +1528,16 @@ fn several_friction_solutions_are_reported() {
         a.residual < 1e-12 && b.residual < 1e-12,
         "both are solutions of the equations"
     );
+    // Both reports must say it: the solution on the folded sheet (Newton's here) as
+    // `several_friction_solutions`, the other one at least as possibly not unique.
     if (ta - tb).abs() > 1e-8 * ta.abs() {
-        assert!(
-            a.flags
+        let says = |flags: &[String]| {
+            flags
                 .iter()
-                .chain(&b.flags)
-                .any(|f| f.contains("unique") || f.contains("solutions")),
+                .any(|f| f.contains("unique") || f.contains("solutions"))
+        };
+        assert!(
+            says(&a.flags) && says(&b.flags),
             "sample 9 has two solutions (drive torque {ta} and {tb} N·m), but the reports say \
              nothing: flags {:?} and {:?}",
             a.flags,

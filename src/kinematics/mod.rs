@@ -67,6 +67,10 @@ pub struct Kinematics {
     zero: DVector<f64>,
     /// Characteristic length of the mechanism, for scale-free position tolerances.
     pub length_scale: f64,
+    /// How far the last [`Self::solve_position`] moved `q` from its guess: the sum of its steps'
+    /// largest components, angles in rad and lengths over the length scale. Compared with the
+    /// predicted move it tells a corrected prediction from a jump to another assembly branch.
+    pub correction: f64,
 }
 
 /// Why the position problem has no solution near the guess.
@@ -105,6 +109,7 @@ impl Kinematics {
             q_old: DVector::zeros(model.nq()),
             zero: DVector::zeros(nv),
             length_scale: model.length_scale(),
+            correction: 0.0,
         }
     }
 
@@ -190,6 +195,7 @@ impl Kinematics {
         let l = self.length_scale;
         model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
         let mut res = self.scaled_residual(model, targets);
+        self.correction = 0.0;
         // `current`: the LU is of φ_q at the current q. After a full step that cut the residual by
         // 1e3 or more, the next step reuses the LU (a chord step: the Jacobian has hardly changed);
         // the converged configuration always gets its own factorisation, which the rates need.
@@ -222,6 +228,7 @@ impl Kinematics {
                 model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
                 let new_res = self.scaled_residual(model, targets);
                 if new_res < res || alpha < 1e-4 {
+                    self.correction += 0.5 * alpha * biggest;
                     reuse = alpha == 1.0 && new_res < 1e-3 * res;
                     res = new_res;
                     break;
@@ -256,10 +263,24 @@ impl Kinematics {
         self.vdot.copy_from(&self.dq);
     }
 
-    /// Taylor prediction of the next configuration, `dt` later.
-    pub fn predict(&mut self, model: &dyn Model, dt: f64) {
+    /// Taylor prediction of the next configuration, `dt` later. Returns the size of the predicted
+    /// move, measured as [`Self::correction`] is.
+    pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
         let mut dv = self.v.clone();
         dv.axpy(0.5 * dt, &self.vdot, 1.0);
         model.integrate(self.q.as_mut_slice(), dv.as_slice(), dt);
+        self.scaled_norm(model, &dv) * dt.abs()
+    }
+
+    /// Largest component of a velocity-space vector, angles as they are and lengths over the length
+    /// scale.
+    pub fn scaled_norm(&self, model: &dyn Model, dv: &DVector<f64>) -> f64 {
+        dv.iter().enumerate().fold(0.0f64, |b, (k, v)| {
+            b.max(if model.velocity_is_angular(k) {
+                v.abs()
+            } else {
+                v.abs() / self.length_scale
+            })
+        })
     }
 }

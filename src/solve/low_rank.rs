@@ -91,6 +91,11 @@ impl LowRank {
         ok
     }
 
+    /// W = φ_q⁻ᵀ D of the last [`Self::prepare`].
+    pub fn w(&self) -> &DMatrix<f64> {
+        &self.w
+    }
+
     /// x ← K⁻¹ x with the last factorisation.
     pub fn solve(&mut self, jlu: &mut Factorization, x: &mut DVector<f64>) {
         jlu.solve_transpose(x);

@@ -18,6 +18,7 @@ mod low_rank;
 mod newton;
 mod paper;
 mod residual;
+pub mod uniqueness;
 
 pub use residual::relative_residual;
 
@@ -300,11 +301,12 @@ fn locking_joints(
     culprits
 }
 
-/// After a failed solve: the joints whose friction makes the equations unsolvable. First those
-/// whose friction alone (the other terms removed) already has no solution (`true`); if there is
-/// none, those without whose friction Newton (from the frictionless start) converges (`false`: they
-/// lock together). Empty when neither test singles a joint out (then the failure is not a clear
-/// self-locking).
+/// After a failed solve: the joints whose friction makes the equations unsolvable. Empty at once
+/// when Newton from the frictionless start solves the full set (the failed method merely gave up:
+/// no self-locking). Then those whose friction alone (the other terms removed) already has no
+/// solution (`true`); if there is none, those without whose friction Newton (from the
+/// frictionless start) converges (`false`: they lock together). Empty when neither test singles a
+/// joint out (then the failure is not a clear self-locking).
 pub fn unsatisfiable_friction(
     p: &Problem,
     jlu: &mut Factorization,
@@ -318,6 +320,9 @@ pub fn unsatisfiable_friction(
         reduced.terms.is_empty()
             || newton::iterate(&reduced, Criterion::Relative(1e-10), jlu, ws, &mut lambda).is_ok()
     };
+    if solves(p.terms.clone(), ws) {
+        return (Vec::new(), false);
+    }
     let alone: Vec<JointId> = (0..p.terms.len())
         .filter(|&k| !solves(vec![p.terms[k].clone()], ws))
         .map(|k| p.terms[k].joint)
