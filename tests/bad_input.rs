@@ -110,7 +110,7 @@ const CASES: &[Case] = &[
     case(SOURCE, "urdf_not_finite.urdf", Check, Some("urdf_not_finite.urdf:5:21"), &["'inf' is not a finite number"]),
     // ---- src/urdf/check.rs
     case(CHECK, "urdf_malformed_element_name.urdf", Check, Some("urdf_malformed_element_name.urdf:11:5"), &["malformed element name ':axis'"]),
-    case(CHECK, "urdf_malformed_closing_tag.urdf", Check, Some("urdf_malformed_closing_tag.urdf:6:5"), &["<visual> is closed by a malformed tag '</:visual>'"]),
+    case(CHECK, "urdf_malformed_closing_tag.urdf", Check, Some("urdf_malformed_closing_tag.urdf:8:5"), &["<visual> (opened at line 6, column 5) is closed by a malformed tag '</:visual>'"]),
     case(CHECK, "urdf_malformed_attribute_name.urdf", Check, Some("urdf_malformed_attribute_name.urdf:11:11"), &["malformed attribute name ':xyz'"]),
     case(CHECK, "urdf_too_deep.urdf", Check, Some("urdf_too_deep.urdf:5:598"), &["nested more than 200 levels"]),
     case(CHECK, "urdf_unexpected_text.urdf", Check, Some("urdf_unexpected_text.urdf:11:23"), &["unexpected text 'up' in <axis>"]),
@@ -249,8 +249,10 @@ const CASES: &[Case] = &[
     case(SCENE, "spatial_arm.json", With("spatial_arm.urdf", &["--model", "planar"]), Some("spatial_arm.urdf:13:3"), &["--model planar: the mechanism is not planar", "`elbow`", "use --model spatial or auto"]),
     case(DRIVE, "scenario_unknown_joint.json", Scenario, Some("scenario_unknown_joint.json:4:22"), &["unknown joint `crank`", "crank_joint, crank_pin, slider, piston_pin"]),
     case(DRIVE, "two_dof_fixed_drive.json", With("two_dof.urdf", &[]), Some("two_dof_fixed_drive.json:3:22"), &["joint `flange` is fixed and cannot be driven"]),
-    case(DRIVE, "scenario_drive_dimension.json", Scenario, Some("scenario_drive_dimension.json:4:22"), &["the drive's speed for prismatic joint `slider` must be a linear speed"]),
+    case(DRIVE, "scenario_drive_dimension.json", Scenario, Some("scenario_drive_dimension.json:4:41"), &["the drive's speed for prismatic joint `slider` must be a linear speed"]),
+    case(DRIVE, "scenario_drive_step_dimension.json", Scenario, Some("scenario_drive_step_dimension.json:4:70"), &["the drive's step for prismatic joint `slider` must be a length"]),
     case(DRIVE, "", Flags(&["--drive", "slider=2000rpm"]), None, &["the drive's speed for prismatic joint `slider` must be a linear speed", "set it with --drive JOINT=SPEED"]),
+    case(DRIVE, "", Flags(&["--drive", "slider=0.5m/s"]), None, &["the drive's step for prismatic joint `slider` must be a length", "set it with --step (e.g. --step 1mm)", "5deg, which is for revolute joints"]),
     case(DRIVE, "", Flags(&["--scenario", "@scenario", "--start", "5cm"]), None, &["the drive's start for continuous joint `crank_joint` must be an angle", "set it with --start"]),
     case(LOADS, "scenario_unknown_link.json", Scenario, Some("scenario_unknown_link.json:6:14"), &["unknown link `pistn`", "ground, crank, rod, piston)"]),
     case(LOADS, "scenario_unknown_spring_link.json", Scenario, Some("scenario_unknown_spring_link.json:6:31"), &["unknown link `wrld`", "or `world`"]),
@@ -266,7 +268,8 @@ const CASES: &[Case] = &[
     case(CLI, "", Flags(&["--scenario", "@scenario", "--steps", "0"]), None, &["--steps must be between 1 and 10000000"]),
     case(CLI, "", Flags(&["--scenario", "@scenario", "--step", "-5deg"]), None, &["--step must be non-zero and have the sign of the drive speed"]),
     case(CLI, "", Flags(&["--scenario", "@scenario", "--gravity", "0,a,0"]), None, &["--gravity `0,a,0`: expected three numbers X,Y,Z"]),
-    case(CLI, "", Flags(&["--scenario", "@scenario", "--gravity", "0,1"]), None, &["--gravity `0,1`: expected three finite numbers X,Y,Z"]),
+    case(CLI, "", Flags(&["--scenario", "@scenario", "--gravity", "0,1"]), None, &["--gravity `0,1`: expected three numbers X,Y,Z in m/s², not 2"]),
+    case(CLI, "", Flags(&["--scenario", "@scenario", "--gravity", "0,inf,0"]), None, &["--gravity `0,inf,0`: the components must be finite numbers"]),
 ];
 
 fn manifest_dir() -> PathBuf {

@@ -21,6 +21,7 @@ fn scene(urdf: &str, joint: &str, speed: f64, start: f64, step: f64, steps: usiz
             step: Quantity::si(step),
             steps,
             pos: None,
+            value_pos: Default::default(),
         },
         loads: vec![],
         source: None,

@@ -82,6 +82,7 @@ fn shipped_slider_crank_scenario_is_in_si() {
         step,
         steps,
         pos,
+        value_pos,
     } = &s.drive
     else {
         panic!("{:?}", s.drive)
@@ -95,6 +96,16 @@ fn shipped_slider_crank_scenario_is_in_si() {
     assert_eq!(
         (pos.as_ref().unwrap().line, pos.as_ref().unwrap().col),
         (5, 12)
+    );
+    // Each value's own position, for messages about it.
+    let at = |p: &Option<tribo::error::SourcePos>| p.as_ref().map(|p| (p.line, p.col));
+    assert_eq!(
+        (
+            at(&value_pos.speed),
+            at(&value_pos.start),
+            at(&value_pos.step)
+        ),
+        (Some((5, 46)), Some((5, 66)), Some((5, 82)))
     );
     assert_relative_eq!(speed.value, 2000.0 * TAU / 60.0, max_relative = 1e-15);
     assert_eq!(speed.dim, Some(Dim::AngularSpeed));

@@ -53,6 +53,7 @@ fuzz_target!(|data: &[u8]| {
             },
             steps: 2,
             pos: None,
+            value_pos: Default::default(),
         },
         loads: Vec::new(),
         source: None,

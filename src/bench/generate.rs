@@ -67,6 +67,7 @@ fn scenario(joint: &str, rpm: f64, steps: usize, loads: Vec<crate::scenario::Loa
             },
             steps,
             pos: None,
+            value_pos: Default::default(),
         },
         loads,
         source: None,

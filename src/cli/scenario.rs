@@ -31,17 +31,33 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
             name: joint.trim().to_string(),
             pos: None,
         };
-        let (start, step, steps) = match scenario.as_ref().map(|s| &s.drive) {
+        let (start, step, steps, from_file) = match scenario.as_ref().map(|s| &s.drive) {
             Some(Drive::Constant {
-                start, step, steps, ..
-            }) => (*start, *step, *steps),
+                start,
+                step,
+                steps,
+                value_pos,
+                ..
+            }) => (
+                *start,
+                *step,
+                *steps,
+                // Start and step are still the file's; the speed is the flag's.
+                crate::scenario::ValuePositions {
+                    speed: None,
+                    ..value_pos.clone()
+                },
+            ),
+            // The default step is an angle: on a prismatic joint the scene refuses it and asks
+            // for --step (there is no length that would suit every slider).
             _ => (
                 Quantity::si(0.0),
                 Quantity {
                     value: 5f64.to_radians(),
-                    dim: None,
+                    dim: Some(crate::units::Dim::Angle),
                 },
                 72,
+                Default::default(),
             ),
         };
         let drive = Drive::Constant {
@@ -51,6 +67,7 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
             step,
             steps,
             pos: None,
+            value_pos: from_file,
         };
         match &mut scenario {
             Some(s) => s.drive = drive,
@@ -75,6 +92,7 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
             steps,
             speed,
             pos,
+            value_pos,
         } = &mut scenario.drive
         else {
             return Err(Error::input(
@@ -86,9 +104,11 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
         *pos = None;
         if let Some(s) = &o.start {
             *start = quantity("start", s)?;
+            value_pos.start = None;
         }
         if let Some(s) = &o.step {
             *step = quantity("step", s)?;
+            value_pos.step = None;
         }
         if let Some(n) = o.steps {
             if n == 0 || n > crate::scenario::MAX_STEPS {
@@ -115,9 +135,15 @@ pub fn load(file: Option<&Path>, o: &ScenarioOverrides) -> Result<Scenario> {
                     "--gravity `{g}`: expected three numbers X,Y,Z in m/s²"
                 ))
             })?;
-        if parts.len() != 3 || !parts.iter().all(|v| v.is_finite()) {
+        if parts.len() != 3 {
             return Err(Error::input(format!(
-                "--gravity `{g}`: expected three finite numbers X,Y,Z in m/s²"
+                "--gravity `{g}`: expected three numbers X,Y,Z in m/s², not {}",
+                parts.len()
+            )));
+        }
+        if !parts.iter().all(|v| v.is_finite()) {
+            return Err(Error::input(format!(
+                "--gravity `{g}`: the components must be finite numbers (m/s²)"
             )));
         }
         scenario.gravity = Vector3::new(parts[0], parts[1], parts[2]);

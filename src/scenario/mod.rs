@@ -32,6 +32,17 @@ pub struct Scenario {
     pub source: Option<PathBuf>,
 }
 
+/// Positions of a constant-speed drive's values in the scenario file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ValuePositions {
+    /// Of `drive.speed`.
+    pub speed: Option<SourcePos>,
+    /// Of `drive.start` (None when the scenario leaves it at 0).
+    pub start: Option<SourcePos>,
+    /// Of `drive.step`.
+    pub step: Option<SourcePos>,
+}
+
 /// What prescribes the motion.
 #[derive(Debug, Clone)]
 pub enum Drive {
@@ -48,6 +59,9 @@ pub enum Drive {
         steps: usize,
         /// Position of the `drive` object, for messages about it.
         pos: Option<SourcePos>,
+        /// Where the scenario wrote `speed`, `start` and `step` (None for values from flags or
+        /// defaults), for messages about one of them.
+        value_pos: ValuePositions,
     },
     /// Tabulated joint positions against time.
     Trajectory(Trajectory),

@@ -598,6 +598,11 @@ fn drive(at: At) -> Result<Drive> {
         step,
         steps,
         pos: Some(at.pos()),
+        value_pos: super::ValuePositions {
+            speed: Some(speed_at.pos()),
+            start: start_at.as_ref().map(|s| s.pos()),
+            step: Some(step_at.pos()),
+        },
     })
 }
 

@@ -1,7 +1,7 @@
 //! The drive schedule: at each sample, time and the prescribed position, velocity and
 //! acceleration of every driven joint.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, SourcePos};
 use crate::model::{JointId, JointKind, Mechanism};
 use crate::scenario::{Drive, Named, Scenario};
 use crate::units::{Dim, Quantity};
@@ -48,8 +48,16 @@ fn resolve_joint(mech: &Mechanism, named: &Named) -> Result<JointId> {
     Ok(id)
 }
 
-/// Refuses a value whose unit does not fit the joint (rpm on a slider, m/s on a crank).
-fn check_dim(q: &Quantity, kind: JointKind, speed: bool, what: &str, named: &Named) -> Result<()> {
+/// Refuses a value whose unit does not fit the joint (rpm on a slider, m/s on a crank), at `at`,
+/// where the scenario wrote the value (None: it came from a flag or a default).
+fn check_dim(
+    q: &Quantity,
+    at: &Option<SourcePos>,
+    kind: JointKind,
+    speed: bool,
+    what: &str,
+    named: &Named,
+) -> Result<()> {
     let Some(dim) = q.dim else { return Ok(()) };
     let ok = match (kind, speed) {
         (JointKind::Prismatic, false) => dim == Dim::Length,
@@ -71,16 +79,20 @@ fn check_dim(q: &Quantity, kind: JointKind, speed: bool, what: &str, named: &Nam
         kind.name(),
         named.name
     );
-    if named.pos.is_none() {
-        // The drive came from command-line flags: say which flag sets the value.
+    if at.is_none() {
+        // The value came from command-line flags or a default: say which flag sets it.
         let flag = if speed {
             "--drive JOINT=SPEED"
         } else {
             &format!("--{what}")
         };
-        msg = format!("{msg}: set it with {flag} (a --drive takes its start and step from the scenario, or 0 and 5deg)");
+        msg = if kind == JointKind::Prismatic && what == "step" && dim == Dim::Angle {
+            format!("{msg}: set it with --step (e.g. --step 1mm); without a scenario a --drive steps by 5deg, which is for revolute joints")
+        } else {
+            format!("{msg}: set it with {flag} (a --drive takes its start and step from the scenario, or 0 and 5deg)")
+        };
     }
-    Err(match &named.pos {
+    Err(match at {
         Some(p) => Error::input_at(p.clone(), msg),
         None => Error::input(msg),
     })
@@ -95,13 +107,14 @@ impl Schedule {
                 start,
                 step,
                 steps,
+                value_pos,
                 ..
             } => {
                 let id = resolve_joint(mech, joint)?;
                 let kind = mech.joints[id].kind;
-                check_dim(speed, kind, true, "speed", joint)?;
-                check_dim(start, kind, false, "start", joint)?;
-                check_dim(step, kind, false, "step", joint)?;
+                check_dim(speed, &value_pos.speed, kind, true, "speed", joint)?;
+                check_dim(start, &value_pos.start, kind, false, "start", joint)?;
+                check_dim(step, &value_pos.step, kind, false, "step", joint)?;
                 let samples = (0..*steps)
                     .map(|k| {
                         let offset = k as f64 * step.value;

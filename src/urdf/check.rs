@@ -135,12 +135,17 @@ pub(super) fn xml_guards(src: &Src, robot: Node) -> Result<()> {
         }
         let whole = src.text.get(node.range()).unwrap_or_default();
         if !whole.ends_with("/>") {
-            let closing = whole
-                .rfind("</")
-                .map_or(qname, |at| whole[at + 2..].trim_end_matches('>').trim_end());
+            let at = whole.rfind("</");
+            let closing = at.map_or(qname, |at| whole[at + 2..].trim_end_matches('>').trim_end());
             if closing != qname {
-                let msg = format!("<{qname}> is closed by a malformed tag '</{closing}>'");
-                return Err(src.err(node, msg));
+                // At the closing tag, where the mistake is (the start tag is named in the message).
+                let start = src.pos(node.range().start);
+                let msg = format!(
+                    "<{qname}> (opened at line {}, column {}) is closed by a malformed tag '</{closing}>'",
+                    start.line, start.col
+                );
+                let offset = node.range().start + at.unwrap_or(0);
+                return Err(Error::input_at(src.pos(offset), msg));
             }
         }
         for attr in node.attributes() {
