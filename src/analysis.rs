@@ -154,26 +154,35 @@ impl<'s> Analysis<'s> {
     /// Moves the configuration to sample `k`: assembly from the URDF configuration for the first
     /// sample, a Taylor prediction from the previous one after that.
     ///
-    /// The prediction is corrected by Newton ([`Kinematics::solve_position`]). It is accepted when
-    /// Newton converges and moves `q` by less than [`BRANCH_JUMP`] times the predicted move: a
-    /// corrector that travels further than the prediction has left the branch the mechanism was on
-    /// (Newton landing on the other assembly mode). Otherwise, and for the first sample, the move
-    /// is made by [`Self::continue_drives`], in small steps of the drive coordinates.
+    /// For a move of at most one assembly step ([`MAX_ANGLE_STEP`] rad, a quarter of the length
+    /// scale) the prediction is corrected by Newton ([`Kinematics::solve_position`]). It is
+    /// accepted when Newton converges and moves `q` by less than [`BRANCH_JUMP`] times the
+    /// predicted move: a corrector that travels further than the prediction has left the branch the
+    /// mechanism was on (Newton landing on the other assembly mode). Otherwise, for longer moves
+    /// and for the first sample, the move is made by [`Self::continue_drives`], in small steps of
+    /// the drive coordinates.
     fn position(&mut self, k: usize) -> Result<()> {
         let model = self.model();
         let from: Vec<f64> = if let Some(last) = self.last_solved {
             // From the last sample that was solved (the previous one, unless it was skipped).
-            let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
-            let start = self.kin.q.clone();
-            let moved = self.kin.predict(model, dt);
-            self.set_targets(k);
-            match self.kin.solve_position(model, &self.targets) {
-                Ok(_) if self.kin.correction <= BRANCH_JUMP * moved + ASSEMBLY_FLOOR => {
-                    return Ok(())
+            let from = &self.scene.schedule.samples[last].position;
+            let to = &self.scene.schedule.samples[k].position;
+            // A move longer than one assembly step goes straight to the continuation: over a long
+            // move the prediction is poor and a converged Newton proves nothing about the branch.
+            if self.span(from, to) <= 1.0 {
+                let dt =
+                    self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
+                let start = self.kin.q.clone();
+                let moved = self.kin.predict(model, dt);
+                self.set_targets(k);
+                match self.kin.solve_position(model, &self.targets) {
+                    Ok(_) if self.kin.correction <= BRANCH_JUMP * moved + ASSEMBLY_FLOOR => {
+                        return Ok(())
+                    }
+                    _ => self.kin.q = start,
                 }
-                _ => self.kin.q = start,
             }
-            self.scene.schedule.samples[last].position.clone()
+            from.clone()
         } else {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
             let q0 = model.q0();

@@ -1299,6 +1299,35 @@ fn self_locking_names_the_joint_and_the_cause() {
     );
 }
 
+// The paper's method and the fixed point fall back to Newton where they give up: past true
+// self-locking Newton fails too, and the diagnosis is the same as with `--method newton` (not
+// "try --method newton", not a number).
+#[test]
+fn self_locking_is_confirmed_by_newton_for_the_other_methods() {
+    let dir = TempDir::new().unwrap();
+    let urdf = self_locking_slider_crank(dir.path());
+    for method in ["paper", "fixed-point"] {
+        let run = fails(
+            [
+                "analyse".to_string(),
+                urdf.clone(),
+                "--scenario".into(),
+                slider_crank_scenario(),
+                "--method".into(),
+                method.into(),
+            ],
+            3,
+            "no solution: ",
+            &["sample 7 ", "self-locking", "`slider`"],
+        );
+        assert!(
+            !run.stderr.contains("try --method newton") && !run.stderr.contains("diverged"),
+            "{method}: {}",
+            run.stderr
+        );
+    }
+}
+
 #[test]
 fn check_reports_critical_friction_per_joint() {
     let out = ok([

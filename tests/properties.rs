@@ -1422,13 +1422,21 @@ fn crank_rocker_assembles_at_30_degree_steps() {
         let scene = Scene::new(mech, &scen, ModelChoice::Auto).unwrap();
         run(&scene, Method::Newton).unwrap_or_else(|e| panic!("{step} steps: {e}"))
     };
-    let coarse = analyse("30deg", 12);
     let fine = analyse("5deg", 72);
-    let mut every_sixth = fine.clone();
-    every_sixth.steps = fine.steps.iter().step_by(6).cloned().collect();
-    assert_eq!(every_sixth.steps.len(), coarse.steps.len());
-    if let Err(e) = agree(&every_sixth, &coarse, "30° steps against 5° steps") {
-        panic!("{e}");
+    // Up to steps of a third of a turn, where a Newton step from the prediction lands on the other
+    // assembly branch or nowhere: every sample on the branch the 5° run follows.
+    for degrees in [30, 45, 60, 90, 120] {
+        let coarse = analyse(&format!("{degrees}deg"), 360 / degrees);
+        let mut same_angles = fine.clone();
+        same_angles.steps = fine.steps.iter().step_by(degrees / 5).cloned().collect();
+        assert_eq!(same_angles.steps.len(), coarse.steps.len());
+        if let Err(e) = agree(
+            &same_angles,
+            &coarse,
+            &format!("{degrees}° steps against 5° steps"),
+        ) {
+            panic!("{e}");
+        }
     }
 }
 
@@ -1462,6 +1470,15 @@ fn paper_method_does_not_claim_self_locking_with_a_preload() {
             if let Err(e) = agree(&newton, &paper, "paper") {
                 panic!("{e}");
             }
+            // Where the paper's secant gave up (sample 14 on), the sample says Newton solved it.
+            assert!(
+                paper.steps[14]
+                    .flags
+                    .iter()
+                    .any(|f| f == "solved_by:newton"),
+                "{:?}",
+                paper.steps[14].flags
+            );
         }
         Err(e) => assert!(
             !e.to_string().contains("self-locking"),
