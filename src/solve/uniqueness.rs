@@ -25,17 +25,22 @@
 //!   several solutions); it does not prove a second solution for this right-hand side, so the flag
 //!   reads "may not be unique" there rather than a count.
 //!
-//! Cost: t loads and gradients (t the number of friction terms), one t × t product and t + 2 t × t
-//! determinants, reusing the W = φ_q⁻ᵀD the paper's method and Newton prepared for the sample.
+//! Cost: t loads and gradients (t the number of friction terms), one t × t product and a bound on
+//! the spectral radius of |GW| (a few t × t products with a vector); only when that bound is not
+//! below 1 (below it every tested determinant is positive), t + 2 t × t determinants (Gaussian
+//! elimination, one buffer), reusing the W = φ_q⁻ᵀD the paper's method and Newton prepared for the sample.
 //! Beyond [`super::low_rank::MAX_TERMS`] terms (the full-matrix path) the test is not made.
 
 use super::{low_rank, Problem, Workspace, MAX_LOAD};
+use crate::friction::LoadLaw;
 use crate::linalg::Factorization;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// det(I − G W) at `lambda`, and the smallest of det(I + G W) and of the determinants with one
 /// joint's load reversed (row k of G negated): the orientation of the friction-augmented matrix at
 /// the solution and at the reversed loads, relative to φ_qᵀ (positive: as without friction).
+/// When a bound shows them all positive (ρ(|GW|) < 1), both values returned are 1 instead (a
+/// positive stand-in, not the determinants).
 /// `prepared` says the workspace's W is of this problem (the last solve of `p` used the paper's
 /// method or Newton); otherwise it is computed here with `jlu`, the LU of φ_q. None when the problem
 /// has no terms or too many for the low-rank form.
@@ -58,8 +63,14 @@ pub fn orientation(
         return None;
     }
     let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
-    // G W, t × t, row k = ∇hₖᵀ Lₖ W.
-    let mut gw = DMatrix::zeros(t, t);
+    // G W, t × t row-major, row k = ∇hₖᵀ Lₖ W; on the stack for the usual few terms.
+    let (mut stack, mut heap) = ([0.0; SMALL * SMALL], Vec::new());
+    let gw: &mut [f64] = if t <= SMALL {
+        &mut stack[..t * t]
+    } else {
+        heap.resize(t * t, 0.0);
+        &mut heap
+    };
     for (k, term) in p.terms.iter().enumerate() {
         let dim = term.law.load_dim();
         term.load(lambda.as_slice(), &mut y);
@@ -70,39 +81,188 @@ pub fn orientation(
         for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
             for &(c, l) in row {
                 for j in 0..t {
-                    gw[(k, j)] += gr * l * w[(c, j)];
+                    gw[k * t + j] += gr * l * w[(c, j)];
                 }
             }
         }
     }
-    let identity = DMatrix::<f64>::identity(t, t);
-    let here = (&identity - &gw).determinant();
-    // Every load reversed, then each joint's load alone reversed (row k of G negated).
-    let mut reversed = (&identity + &gw).determinant();
-    if t > 1 {
-        let mut one = &identity - &gw;
+    // With ρ(|GW|) < 1 (the spectral radius of the entrywise absolute value), I − S·GW is regular
+    // for every diagonal S of entries in [−1, 1] (ρ(S·GW) ≤ ρ(|GW|)), which joins each tested
+    // matrix to I: every determinant is positive. The bound on ρ(|GW|) is Collatz–Wielandt's,
+    // max (|GW|x)ₖ/xₖ for x > 0, with x from a few power steps (x = 1 first: the ∞-norm). The
+    // common case, moderate friction, stops here.
+    if spectral_bound(t, gw) < 1.0 {
+        return Some([1.0, 1.0]);
+    }
+    // det(I − S·GW) for S = I (here), −I (every load reversed) and I with one −1 (one reversed).
+    let mut buf = vec![0.0; t * t];
+    let mut det = |flip: &dyn Fn(usize) -> f64| {
         for k in 0..t {
             for j in 0..t {
-                one[(k, j)] = f64::from(u8::from(k == j)) + gw[(k, j)];
+                buf[k * t + j] = f64::from(u8::from(k == j)) - flip(k) * gw[k * t + j];
             }
-            reversed = reversed.min(one.determinant());
-            for j in 0..t {
-                one[(k, j)] = f64::from(u8::from(k == j)) - gw[(k, j)];
-            }
+        }
+        determinant(t, &mut buf)
+    };
+    let here = det(&|_| 1.0);
+    let mut reversed = det(&|_| -1.0);
+    if t > 1 {
+        for one in 0..t {
+            reversed = reversed.min(det(&|k| if k == one { -1.0 } else { 1.0 }));
         }
     }
     Some([here, reversed])
 }
 
+/// Terms up to which the scratch of [`orientation`] is on the stack.
+const SMALL: usize = 8;
+
+/// An upper bound on the spectral radius of |m| (entrywise, t × t row-major): Collatz–Wielandt's
+/// max (|m|x)ₖ/xₖ for x > 0, the least over x = 1 and a few power steps from it.
+fn spectral_bound(t: usize, m: &[f64]) -> f64 {
+    let (mut xs, mut ys) = ([1.0; SMALL], [0.0; SMALL]);
+    let (mut xh, mut yh) = (Vec::new(), Vec::new());
+    let (x, y): (&mut [f64], &mut [f64]) = if t <= SMALL {
+        (&mut xs[..t], &mut ys[..t])
+    } else {
+        xh.resize(t, 1.0);
+        yh.resize(t, 0.0);
+        (&mut xh, &mut yh)
+    };
+    let mut best = f64::INFINITY;
+    for _ in 0..8 {
+        let mut bound = 0.0f64;
+        for k in 0..t {
+            y[k] = (0..t).map(|j| m[k * t + j].abs() * x[j]).sum::<f64>();
+            bound = bound.max(y[k] / x[k]);
+        }
+        best = best.min(bound);
+        if best < 1.0 {
+            break;
+        }
+        // The next x, kept positive (a zero row would stop the ratio test) and normalised.
+        let top = y.iter().fold(0.0f64, |a, &v| a.max(v));
+        if top <= 0.0 {
+            return 0.0;
+        }
+        for k in 0..t {
+            x[k] = (y[k] / top).max(1e-12);
+        }
+    }
+    best
+}
+
+/// The determinant of the t × t row-major matrix `a` (overwritten), by Gaussian elimination with
+/// partial pivoting.
+fn determinant(t: usize, a: &mut [f64]) -> f64 {
+    let mut det = 1.0;
+    for c in 0..t {
+        let p = (c..t)
+            .max_by(|&i, &j| a[i * t + c].abs().total_cmp(&a[j * t + c].abs()))
+            .unwrap_or(c);
+        if a[p * t + c] == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            for j in 0..t {
+                a.swap(p * t + j, c * t + j);
+            }
+            det = -det;
+        }
+        let pivot = a[c * t + c];
+        det *= pivot;
+        for i in c + 1..t {
+            let f = a[i * t + c] / pivot;
+            if f != 0.0 {
+                for j in c..t {
+                    a[i * t + j] -= f * a[c * t + j];
+                }
+            }
+        }
+    }
+    det
+}
+
 /// The flag of a sample of `p` whose friction equations may have several solutions (see the
 /// module documentation), or None. `orientation` is from [`orientation`].
 pub fn flag(p: &Problem, orientation: Option<[f64; 2]>) -> Option<&'static str> {
-    // One term with a one-component load: the criterion is exact either way.
-    let exact = p.terms.len() == 1 && p.terms[0].law.load_dim() == 1;
+    // One term whose law reads one load component (a guide without a contact length, μ|N|): the
+    // criterion is exact either way.
+    let exact = p.terms.len() == 1
+        && matches!(
+            p.terms[0].law,
+            LoadLaw::Guide {
+                reaction_arm: None,
+                ..
+            }
+        );
     match orientation? {
         [here, _] if here <= 0.0 => Some("several_friction_solutions"),
         [_, reversed] if reversed <= 0.0 && exact => Some("several_friction_solutions"),
         [_, reversed] if reversed <= 0.0 => Some("friction_solution_may_not_be_unique"),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::{FrictionGeometry, Jacobian};
+    use crate::linalg::Lu;
+    use crate::solve::FrictionTerm;
+
+    /// φ_q = I (2 × 2) and one guide, h = μ|λ₀| along λ₀: λ₀ − μ|λ₀| = b₀. For μ > 1 and b₀ < 0 it
+    /// has the two solutions b₀/(1 − μ) > 0 and b₀/(1 + μ) < 0; for μ < 1 one.
+    fn flags_at(mu: f64, lambda0: f64) -> Option<&'static str> {
+        let mut jac = Jacobian::new(2);
+        for r in 0..2 {
+            jac.push(r, 1.0);
+            jac.end_row();
+        }
+        let moment_rows = vec![false; 2];
+        let p = Problem {
+            jac: &jac,
+            b: DVector::from_vec(vec![-1.0, 0.0]),
+            terms: vec![FrictionTerm {
+                joint: 0,
+                geometry: FrictionGeometry {
+                    dir: vec![(0, 1.0)],
+                    load: vec![vec![(0, 1.0)], vec![]],
+                },
+                law: LoadLaw::Guide {
+                    mu,
+                    reaction_arm: None,
+                },
+                constant: 0.0,
+            }],
+            moment_rows: &moment_rows,
+        };
+        let mut jlu = Factorization::Dense(Lu::new(2));
+        assert!(jlu.factor_jacobian(&jac, false));
+        let mut ws = Workspace::new(2);
+        let lambda = DVector::from_vec(vec![lambda0, 0.0]);
+        flag(&p, orientation(&p, &lambda, false, &mut jlu, &mut ws))
+    }
+
+    #[test]
+    fn a_single_guide_is_flagged_exactly_when_it_folds() {
+        let mu = 1.5;
+        for lambda0 in [-1.0 / (1.0 - mu), -1.0 / (1.0 + mu)] {
+            assert_eq!(
+                flags_at(mu, lambda0),
+                Some("several_friction_solutions"),
+                "{lambda0}"
+            );
+        }
+        assert_eq!(flags_at(0.5, -1.0 / 1.5), None);
+    }
+
+    #[test]
+    fn determinant_with_pivoting() {
+        // det [[0, 2, 1], [1, 1, 0], [3, 0, 2]] = 0·2 − 2·2 + 1·(−3) = −7.
+        let mut a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 2.0];
+        assert!((determinant(3, &mut a) + 7.0).abs() < 1e-12);
+        let mut singular = [1.0, 2.0, 2.0, 4.0];
+        assert_eq!(determinant(2, &mut singular), 0.0);
     }
 }
