@@ -1210,7 +1210,12 @@ fn standard_structure_mistakes() {
         CHILD_B,
         "</:joint>",
     ]);
-    fails_at(&text, "4:1", &["malformed tag '</:joint>'"]);
+    // At the closing tag, naming where the element opened.
+    fails_at(
+        &text,
+        "7:1",
+        &["<joint> (opened at line 4, column 1) is closed by a malformed tag '</:joint>'"],
+    );
     let text = robot(&[
         r#"<link name="a">"#,
         r#"  <collision :name="c"/>"#,
