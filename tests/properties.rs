@@ -1386,8 +1386,10 @@ fn random_slider_cranks() {
 /// sample 1 (30°). A single sample at 30°, or 25° steps, succeed: the continuation from one sample
 /// to the next (`Analysis::position`: Taylor prediction over the whole step, then the step split
 /// in pieces of at most 0.2 rad started from that prediction) loses the loop. No friction, no loads.
-/// Fixed: the result must also be on the same assembly branch as a run in 5° steps (the samples at
-/// the same crank angles agree), not merely assembled.
+/// Fixed (moves longer than 0.2 rad by continuation in the drive coordinate, each piece predicted
+/// along the path's tangent): the result must also be on the same assembly branch as a run in 5°
+/// steps (the samples at the same crank angles agree), not merely assembled, in steps from 30° to
+/// 120°.
 #[test]
 fn crank_rocker_assembles_at_30_degree_steps() {
     let inertial = |x: f64| {
@@ -1446,7 +1448,9 @@ fn crank_rocker_assembles_at_30_degree_steps() {
 /// `piston_pin` together opposing the motion". The equations have a solution (Newton's, which
 /// balances power). The paper's secant iteration does not converge with a preload (a non-homogeneous
 /// law), and `solve::unsatisfiable_friction` then tests subsets of the terms but never the full set:
-/// every joint "locks together" when the full set is solvable too.
+/// every joint "locks together" when the full set is solvable too. Fixed: where the paper's method
+/// (or the fixed point) gives up, Newton from the frictionless start solves the sample, which is
+/// flagged `solved_by:newton`; `unsatisfiable_friction` first tries the full set.
 #[test]
 fn paper_method_does_not_claim_self_locking_with_a_preload() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/slider_crank.urdf");
@@ -1493,6 +1497,9 @@ fn paper_method_does_not_claim_self_locking_with_a_preload() {
 /// N; the paper's method and the fixed point, started from the frictionless solution, report
 /// −17.33 N·m with −4.19 N. Both have a residual below 1e-15 and both balance power. The report
 /// gives one of them without a word. Expected: the sample is flagged (or refused) as not unique.
+/// Fixed (`solve::uniqueness`): Newton's solution has the friction-augmented matrix oriented
+/// against φ_qᵀ (`several_friction_solutions`), the other one has it so with the guide's load
+/// reversed (`friction_solution_may_not_be_unique`).
 #[test]
 fn several_friction_solutions_are_reported() {
     let urdf = r#"<?xml version="1.0"?>
