@@ -1,11 +1,13 @@
 //! Is the solution of a sample's friction equations unique? A cheap test from the orientation of
 //! the friction-augmented matrix.
 //!
-//! The equations R(λ) = φ_qᵀλ − b − Σₖ dₖ (hₖ(Lₖλ) + cₖ) = 0 have hₖ positively homogeneous of
-//! degree one (|N|, the friction circle's |F|, …), so the map λ ↦ R(λ) + b is made of pieces on which
-//! its Jacobian K(λ) = φ_qᵀ − Σₖ dₖ ∇hₖᵀLₖ depends only on the direction of the joint loads. With
-//! the low-rank form of [`super::low_rank`], det K(λ) = det φ_qᵀ · det(I − G(λ)W), and since ∇hₖ is
-//! odd, K(−λ) = φ_qᵀ + Σₖ dₖ ∇hₖᵀLₖ has det φ_qᵀ · det(I + G(λ)W).
+//! The equations R(λ) = φ_qᵀλ − b − Σₖ dₖ (hₖ(Lₖλ) + cₖ) = 0 have every hₖ even and positively
+//! homogeneous of degree one (μ|N|, the friction circle's r‖F‖, the bearings' and guides' sums
+//! and maxima of such norms), so the Jacobian K(λ) = φ_qᵀ − Σₖ dₖ ∇hₖᵀLₖ of λ ↦ R(λ) depends only
+//! on the directions of the joint loads. In the low-rank form of the friction-augmented matrix
+//! (`solve::low_rank`: D the columns dₖ, W = φ_q⁻ᵀD, G the rows ∇hₖᵀLₖ),
+//! det K(λ) = det φ_qᵀ · det(I − G(λ)W), and since ∇hₖ is odd, K(−λ) = φ_qᵀ + Σₖ dₖ ∇hₖᵀLₖ has
+//! det φ_qᵀ · det(I + G(λ)W).
 //!
 //! The criterion: the sample is flagged as not unique when det(I − GW) at the solution is not
 //! positive, or det(I + GW), or one of the determinants with a single joint's load reversed (row k
@@ -28,8 +30,11 @@
 //! Cost: t loads and gradients (t the number of friction terms), one t × t product and a bound on
 //! the spectral radius of |GW| (a few t × t products with a vector); only when that bound is not
 //! below 1 (below it every tested determinant is positive), t + 2 t × t determinants (Gaussian
-//! elimination, one buffer), reusing the W = φ_q⁻ᵀD the paper's method and Newton prepared for the sample.
-//! Beyond [`super::low_rank::MAX_TERMS`] terms (the full-matrix path) the test is not made.
+//! elimination, one buffer); W = φ_q⁻ᵀD is the one the paper's method and Newton prepared for the
+//! sample (computed here, t solves, after the fixed point). Measured on the shipped slider-crank
+//! with friction in every joint (`tribo bench --only targets`, test profile): about 0.35 µs of
+//! 8.2 µs a sample.
+//! Beyond 24 terms (`low_rank::MAX_TERMS`, the full-matrix path) the test is not made.
 
 use super::{low_rank, Problem, Workspace, MAX_LOAD};
 use crate::friction::LoadLaw;
