@@ -404,12 +404,17 @@ impl<'s> Analysis<'s> {
                     _ => 0,
                 };
                 self.method = Method::Newton;
+                // Newton as `--method newton` runs it: from the extrapolation of the previous
+                // samples' friction, then (inside `solve`) afresh from the frictionless solution.
                 lambda.copy_from(&frictionless);
+                if let Some(delta) = extrapolate(&self.history, time) {
+                    lambda += delta;
+                }
                 let newton = solve::solve(
                     &problem,
                     Method::Newton,
                     opts.criterion,
-                    false,
+                    !self.history.is_empty(),
                     &mut self.kin.lu,
                     &mut self.solver,
                     &mut lambda,
