@@ -39,8 +39,9 @@
 //! (slider-crank), every load sized against the mechanism's own inertial and weight forces.
 //!
 //! Counts: [`CASES`] four-bars and as many slider-cranks (2 × 1500, `PROPTEST_CASES` does
-//! not change it). The seed is fixed for CI (`TRIBO_PROPTEST_SEED=<u64>` picks another; a failure
-//! prints the case that fails, shrunk).
+//! not change it), and 500 slider-cranks with strong friction
+//! (`random_slider_cranks_at_high_friction`). The seed is fixed for CI (`TRIBO_PROPTEST_SEED=<u64>`
+//! picks another; a failure prints the case that fails, shrunk).
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
@@ -147,7 +148,12 @@ fn extras() -> impl Strategy<Value = Extras> {
 }
 
 fn pin_friction() -> impl Strategy<Value = PinFriction> {
-    (0.0f64..=0.5, 0.01f64..0.3, any::<bool>(), extras()).prop_map(
+    pin_friction_upto(0.5)
+}
+
+/// A pin's friction with μ up to `mu_max`.
+fn pin_friction_upto(mu_max: f64) -> impl Strategy<Value = PinFriction> {
+    (0.0f64..=mu_max, 0.01f64..0.3, any::<bool>(), extras()).prop_map(
         |(mu, radius_frac, linear, extras)| PinFriction {
             mu,
             radius_frac,
@@ -556,13 +562,22 @@ struct SliderCrank {
 }
 
 fn slider_crank() -> impl Strategy<Value = SliderCrank> {
+    slider_crank_upto(0.5, 0.5)
+}
+
+/// A slider-crank with the pins' μ up to `pin_mu` and the slider's up to `slider_mu`.
+fn slider_crank_upto(pin_mu: f64, slider_mu: f64) -> impl Strategy<Value = SliderCrank> {
     (
         motion(),
         (0.2f64..1.0, 1.5f64..5.0, -0.8f64..0.8),
         [body(), body(), body()],
         (
-            [pin_friction(), pin_friction(), pin_friction()],
-            (0.0f64..=0.5, extras()),
+            [
+                pin_friction_upto(pin_mu),
+                pin_friction_upto(pin_mu),
+                pin_friction_upto(pin_mu),
+            ],
+            (0.0f64..=slider_mu, extras()),
             prop_oneof![Just(None), (0.2f64..3.0).prop_map(Some)],
         ),
         (point_force(), [-3.0f64..3.0, -3.0f64..3.0], point_force()),
@@ -1276,6 +1291,11 @@ fn flagged_where_different(a: &Report, b: &Report) -> bool {
 }
 
 fn finish(tally: &Tally) {
+    finish_with(tally, CASES as usize, 0.02);
+}
+
+/// The checks over a run of at least `min_cases`, Newton refusing at most `max_refused` of them.
+fn finish_with(tally: &Tally, min_cases: usize, max_refused: f64) {
     let get = |c: &AtomicUsize| c.load(Ordering::Relaxed);
     let cases = get(&tally.cases);
     let family = tally.family;
@@ -1301,9 +1321,9 @@ fn finish(tally: &Tally) {
         eprintln!("  {e}");
     }
     let share = |n: usize| n as f64 / cases as f64;
-    assert!(cases >= CASES as usize, "{family}: only {cases} cases ran");
+    assert!(cases >= min_cases, "{family}: only {cases} cases ran");
     assert!(
-        share(refused) <= 0.02,
+        share(refused) <= max_refused,
         "{family}: Newton refused {refused} of {cases} cases"
     );
     assert_eq!(
@@ -1374,6 +1394,46 @@ fn random_slider_cranks() {
         panic!("{e}");
     }
     finish(&tally);
+}
+
+/// Slider-cranks with strong friction (the pins' μ up to 1, the slider's up to 2, where it locks
+/// for rod ratios below about 2.2): many cases self-lock somewhere, and Newton's refusal is then
+/// accepted (its message must name the sample and the cause). Every case it solves must pass the
+/// same checks as above; in particular the paper's method and the fixed point must not claim
+/// self-locking where Newton solves (they fall back to it), and where two methods find different
+/// solutions the sample must be flagged. Measured with the default seed: Newton refuses 136 of
+/// the 500 cases (self-locking), 121 of its samples are flagged as not unique, and 107 samples of
+/// the other two methods are Newton's (`solved_by:newton`).
+#[test]
+fn random_slider_cranks_at_high_friction() {
+    const HIGH_CASES: u32 = 500;
+    let tally = Tally {
+        family: "slider_crank_high_friction",
+        ..Tally::default()
+    };
+    let mut runner = TestRunner::new(Config {
+        cases: HIGH_CASES,
+        ..config()
+    });
+    let result = runner.run(&slider_crank_upto(1.0, 2.0), |sc| {
+        let hinges = sc.hinges();
+        check_case(
+            &tally,
+            &sc.urdf(),
+            &sc.scenario(),
+            sc.motion.omega(),
+            &sc.loads(),
+            &hinges,
+        )
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    finish_with(&tally, HIGH_CASES as usize, 0.5);
+    assert!(
+        tally.flagged_non_unique.load(Ordering::Relaxed) > 0,
+        "strong friction and no sample flagged as not unique: the criterion never fires"
+    );
 }
 
 // ------------------------------------------------------------------------------------------------
