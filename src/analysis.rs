@@ -223,10 +223,11 @@ impl<'s> Analysis<'s> {
     /// factorised there) to `to`: the drives move along the segment s ∈ [0, 1], each step
     /// predicted to second order along the path (q′ and q″ with respect to s, from the velocity
     /// and acceleration equations with drive rate `to − from` and no drive acceleration) and
-    /// corrected by Newton. A step is halved when Newton fails or travels further than
-    /// [`BRANCH_JUMP`] times the predicted move (a jump to another branch), down to
-    /// [`MIN_PIECE`] of the segment; a step that small is accepted whenever Newton converges (the
-    /// path crosses a singular position there, where the branches meet).
+    /// corrected by Newton. A step is cut to 0.4 of its length when Newton fails or travels
+    /// further than [`BRANCH_JUMP`] times the predicted move (a jump to another branch), down to
+    /// [`MIN_PIECE`] of the first step; a step that small is accepted whenever Newton converges
+    /// (the path crosses a singular position there, where the branches meet). After a step taken
+    /// the next may be twice as long, up to the first.
     fn continue_drives(&mut self, from: &[f64], to: &[f64]) -> Result<(), AssemblyFailure> {
         let model = self.model();
         let span = self.span(from, to);
