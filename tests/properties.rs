@@ -17,17 +17,18 @@
 //!   must be a small minority (at most 2 % of the cases for Newton, and no case that another method
 //!   solves; the paper's method and the fixed point may give up where Newton solves, at most 5 %).
 //!
-//! Three bugs the property tests found are tolerated, each within a budget of its own, until they
-//! are fixed (each has an ignored regression test at the end of this file, and the run prints
-//! every occurrence; `TRIBO_PROPTEST_DUMP=DIR` writes the URDF and scenario of each to DIR):
+//! Three bugs the property tests found have regression tests at the end of this file, and their
+//! budgets are now 0 (the run still prints every occurrence; `TRIBO_PROPTEST_DUMP=DIR` writes the
+//! URDF and scenario of each to DIR):
 //! * "no assembly" of a Grashof crank-rocker or a slider-crank, which assemble at every crank
 //!   angle (`crank_rocker_assembles_at_30_degree_steps`);
 //! * the paper's method claiming self-locking ("the equations have no solution") where Newton
 //!   finds a solution that balances power, with a preload or `<dynamics friction>`
-//!   (`paper_method_does_not_claim_self_locking_with_a_preload`);
+//!   (`paper_method_does_not_claim_self_locking_with_a_preload`); the weaker methods now fall back
+//!   to Newton, flagging the sample `solved_by:newton` (counted, for the record);
 //! * two methods reporting different solutions that both solve the equations (several solutions
-//!   of the friction problem at a sample, reported without a flag:
-//!   `several_friction_solutions_are_reported`).
+//!   of the friction problem at a sample): allowed only where one of the reports flags the sample
+//!   (`several_friction_solutions_are_reported`).
 //!
 //! The mechanisms: lengths on a random overall scale (1 cm to 10 m), masses (log-uniform, 0.01 to
 //! 100 kg), centres of mass off the pin line, inertias with a rotated principal frame, speeds 10 to
@@ -38,8 +39,9 @@
 //! (slider-crank), every load sized against the mechanism's own inertial and weight forces.
 //!
 //! Counts: [`CASES`] four-bars and as many slider-cranks (2 × 1500, `PROPTEST_CASES` does
-//! not change it). The seed is fixed for CI (`TRIBO_PROPTEST_SEED=<u64>` picks another; a failure
-//! prints the case that fails, shrunk).
+//! not change it), and 500 slider-cranks with strong friction
+//! (`random_slider_cranks_at_high_friction`). The seed is fixed for CI (`TRIBO_PROPTEST_SEED=<u64>`
+//! picks another; a failure prints the case that fails, shrunk).
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
@@ -146,7 +148,12 @@ fn extras() -> impl Strategy<Value = Extras> {
 }
 
 fn pin_friction() -> impl Strategy<Value = PinFriction> {
-    (0.0f64..=0.5, 0.01f64..0.3, any::<bool>(), extras()).prop_map(
+    pin_friction_upto(0.5)
+}
+
+/// A pin's friction with μ up to `mu_max`.
+fn pin_friction_upto(mu_max: f64) -> impl Strategy<Value = PinFriction> {
+    (0.0f64..=mu_max, 0.01f64..0.3, any::<bool>(), extras()).prop_map(
         |(mu, radius_frac, linear, extras)| PinFriction {
             mu,
             radius_frac,
@@ -555,13 +562,22 @@ struct SliderCrank {
 }
 
 fn slider_crank() -> impl Strategy<Value = SliderCrank> {
+    slider_crank_upto(0.5, 0.5)
+}
+
+/// A slider-crank with the pins' μ up to `pin_mu` and the slider's up to `slider_mu`.
+fn slider_crank_upto(pin_mu: f64, slider_mu: f64) -> impl Strategy<Value = SliderCrank> {
     (
         motion(),
         (0.2f64..1.0, 1.5f64..5.0, -0.8f64..0.8),
         [body(), body(), body()],
         (
-            [pin_friction(), pin_friction(), pin_friction()],
-            (0.0f64..=0.5, extras()),
+            [
+                pin_friction_upto(pin_mu),
+                pin_friction_upto(pin_mu),
+                pin_friction_upto(pin_mu),
+            ],
+            (0.0f64..=slider_mu, extras()),
             prop_oneof![Just(None), (0.2f64..3.0).prop_map(Some)],
         ),
         (point_force(), [-3.0f64..3.0, -3.0f64..3.0], point_force()),
@@ -900,17 +916,22 @@ struct Tally {
     /// Newton refused, the paper's method or the fixed point solved: must not happen.
     newton_only_refused: AtomicUsize,
     /// Newton found no assembly, but every generated mechanism assembles at every crank angle
-    /// (known bug: `crank_rocker_assembles_at_30_degree_steps`).
+    /// (fixed bug, budget 0: `crank_rocker_assembles_at_30_degree_steps`).
     false_assembly: AtomicUsize,
     /// The paper's method or the fixed point gave up (did not converge, diverged) where Newton
     /// solved: allowed, they are the weaker methods.
     gave_up: AtomicUsize,
     /// The paper's method or the fixed point claimed self-locking (no solution) where Newton found
-    /// one that balances power (known bug: `paper_method_does_not_claim_self_locking_with_a_preload`).
+    /// one that balances power (fixed bug, budget 0: `paper_method_does_not_claim_self_locking_with_a_preload`).
     false_self_locking: AtomicUsize,
     /// Cases where another method found a different solution, which solves the equations too
-    /// (several solutions; known gap: `several_friction_solutions_are_reported`).
+    /// (several solutions, not flagged; budget 0: `several_friction_solutions_are_reported`).
     non_unique: AtomicUsize,
+    /// Samples of the paper's method or the fixed point solved by Newton instead (flag
+    /// `solved_by:newton`), for the record.
+    fallbacks: AtomicUsize,
+    /// Newton's samples flagged as (possibly) not unique, for the record.
+    flagged_non_unique: AtomicUsize,
     examples: std::sync::Mutex<Vec<String>>,
 }
 
@@ -923,12 +944,11 @@ impl Tally {
     }
 }
 
-/// Known bugs tolerated by the property tests until they are fixed, as a fraction of the cases
-/// (measured: about 0.1 %, 1.5 % and 0.1 % with the default seed). Each has an ignored regression
-/// test that fails until it is fixed; then set its budget to 0.
-const KNOWN_FALSE_ASSEMBLY: f64 = 0.005;
-const KNOWN_FALSE_SELF_LOCKING: f64 = 0.03;
-const KNOWN_NON_UNIQUE: f64 = 0.005;
+/// Budgets of the bugs the property tests found, as a fraction of the cases (measured before the
+/// fixes: about 0.1 %, 1.5 % and 0.1 % with the default seed; 0 since). Each has a regression test.
+const KNOWN_FALSE_ASSEMBLY: f64 = 0.0;
+const KNOWN_FALSE_SELF_LOCKING: f64 = 0.0;
+const KNOWN_NON_UNIQUE: f64 = 0.0;
 
 /// A refusal must be a `NoSolution` whose message names its sample and a cause.
 fn acceptable_refusal(e: &tribo::Error) -> Result<String, TestCaseError> {
@@ -1154,7 +1174,7 @@ fn check_case(
             let msg = acceptable_refusal(&e)?;
             if msg.contains("no assembly") || msg.contains("cannot assemble") {
                 let n = tally.false_assembly.fetch_add(1, Ordering::Relaxed);
-                tally.note("newton, no assembly (known bug)", &msg);
+                tally.note("newton, no assembly", &msg);
                 dump(&format!("{family}_assembly_{n}"), urdf, &text, &msg);
                 return Ok(());
             }
@@ -1178,10 +1198,23 @@ fn check_case(
     let mut path = String::new();
     all_finite(&newton.to_json(), &mut path).map_err(TestCaseError::fail)?;
     power_balance(&mech, &newton, gravity, omega, loads, hinges)?;
+    let count = |r: &Report, what: &str| {
+        r.steps
+            .iter()
+            .filter(|s| s.flags.iter().any(|f| f.contains(what)))
+            .count()
+    };
+    let flagged = count(&newton, "unique") + count(&newton, "solutions");
+    tally
+        .flagged_non_unique
+        .fetch_add(flagged, Ordering::Relaxed);
     let mut non_unique = false;
     for method in [Method::Paper, Method::FixedPoint] {
         match run(&scene, method) {
             Ok(other) => {
+                tally
+                    .fallbacks
+                    .fetch_add(count(&other, "solved_by:"), Ordering::Relaxed);
                 all_finite(&other.to_json(), &mut path).map_err(TestCaseError::fail)?;
                 if let Err(disagreement) = agree(&newton, &other, method.name()) {
                     // Two different answers are acceptable only if both solve the equations: the
@@ -1200,20 +1233,21 @@ fn check_case(
                             method.name()
                         )));
                     }
-                    if !non_unique {
+                    // Then the samples where they differ must say so (a flag on either report).
+                    if !non_unique && !flagged_where_different(&newton, &other) {
                         let n = tally.non_unique.fetch_add(1, Ordering::Relaxed);
                         let msg = disagreement.to_string();
-                        tally.note("several solutions (known gap)", &msg);
+                        tally.note("several solutions, not flagged", &msg);
                         dump(&format!("{family}_non_unique_{n}"), urdf, &text, &msg);
+                        non_unique = true;
                     }
-                    non_unique = true;
                 }
             }
             Err(e) => {
                 let msg = acceptable_refusal(&e)?;
                 // Newton's solution balances power: "no solution" is false.
                 let (counter, what) = if msg.contains("self-locking") {
-                    (&tally.false_self_locking, "false self-locking (known bug)")
+                    (&tally.false_self_locking, "false self-locking")
                 } else {
                     (&tally.gave_up, "gave up")
                 };
@@ -1231,7 +1265,37 @@ fn check_case(
     Ok(())
 }
 
+/// Whether every sample where the two reports' drive efforts differ (beyond 1e-8 of the
+/// trajectory's largest effort) carries a flag of several or possibly several solutions in one of
+/// them.
+fn flagged_where_different(a: &Report, b: &Report) -> bool {
+    let scale = a
+        .steps
+        .iter()
+        .flat_map(|s| s.drive_efforts.0.iter().map(|e| e.1.abs()))
+        .fold(0.0f64, f64::max);
+    let says = |flags: &[String]| {
+        flags
+            .iter()
+            .any(|f| f.contains("unique") || f.contains("solutions"))
+    };
+    a.steps.iter().zip(&b.steps).all(|(sa, sb)| {
+        let differ = sa
+            .drive_efforts
+            .0
+            .iter()
+            .zip(&sb.drive_efforts.0)
+            .any(|(x, y)| (x.1 - y.1).abs() > 1e-8 * scale);
+        !differ || says(&sa.flags) || says(&sb.flags)
+    })
+}
+
 fn finish(tally: &Tally) {
+    finish_with(tally, CASES as usize, 0.02);
+}
+
+/// The checks over a run of at least `min_cases`, Newton refusing at most `max_refused` of them.
+fn finish_with(tally: &Tally, min_cases: usize, max_refused: f64) {
     let get = |c: &AtomicUsize| c.load(Ordering::Relaxed);
     let cases = get(&tally.cases);
     let family = tally.family;
@@ -1248,15 +1312,18 @@ fn finish(tally: &Tally) {
     eprintln!(
         "{family}: {cases} cases; Newton refused {refused} (and {false_assembly} false 'no \
          assembly'); the other methods gave up {gave_up} times and claimed self-locking falsely \
-         {false_locking} times; {non_unique} cases with several solutions"
+         {false_locking} times; {non_unique} cases with several solutions not flagged; {} \
+         samples of theirs solved by Newton instead; {} of Newton's samples flagged as not unique",
+        get(&tally.fallbacks),
+        get(&tally.flagged_non_unique),
     );
     for e in tally.examples.lock().unwrap().iter() {
         eprintln!("  {e}");
     }
     let share = |n: usize| n as f64 / cases as f64;
-    assert!(cases >= CASES as usize, "{family}: only {cases} cases ran");
+    assert!(cases >= min_cases, "{family}: only {cases} cases ran");
     assert!(
-        share(refused) <= 0.02,
+        share(refused) <= max_refused,
         "{family}: Newton refused {refused} of {cases} cases"
     );
     assert_eq!(
@@ -1329,9 +1396,48 @@ fn random_slider_cranks() {
     finish(&tally);
 }
 
+/// Slider-cranks with strong friction (the pins' μ up to 1, the slider's up to 2, where it locks
+/// for rod ratios below about 2.2): many cases self-lock somewhere, and Newton's refusal is then
+/// accepted (its message must name the sample and the cause). Every case it solves must pass the
+/// same checks as above; in particular the paper's method and the fixed point must not claim
+/// self-locking where Newton solves (they fall back to it), and where two methods find different
+/// solutions the sample must be flagged. Measured with the default seed: Newton refuses 136 of
+/// the 500 cases (self-locking), 121 of its samples are flagged as not unique, and 107 samples of
+/// the other two methods are Newton's (`solved_by:newton`).
+#[test]
+fn random_slider_cranks_at_high_friction() {
+    const HIGH_CASES: u32 = 500;
+    let tally = Tally {
+        family: "slider_crank_high_friction",
+        ..Tally::default()
+    };
+    let mut runner = TestRunner::new(Config {
+        cases: HIGH_CASES,
+        ..config()
+    });
+    let result = runner.run(&slider_crank_upto(1.0, 2.0), |sc| {
+        let hinges = sc.hinges();
+        check_case(
+            &tally,
+            &sc.urdf(),
+            &sc.scenario(),
+            sc.motion.omega(),
+            &sc.loads(),
+            &hinges,
+        )
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    finish_with(&tally, HIGH_CASES as usize, 0.5);
+    assert!(
+        tally.flagged_non_unique.load(Ordering::Relaxed) > 0,
+        "strong friction and no sample flagged as not unique: the criterion never fires"
+    );
+}
+
 // ------------------------------------------------------------------------------------------------
-// Regression tests of the bugs the property tests found (ignored until fixed; then drop the
-// matching budget above to 0)
+// Regression tests of the bugs the property tests found (fixed; their budgets above are 0)
 // ------------------------------------------------------------------------------------------------
 
 /// A Grashof crank-rocker (crank 0.7, coupler 0.9, rocker 1.0, ground 0.9: s + l = 1.7 < p + q =
@@ -1340,8 +1446,11 @@ fn random_slider_cranks() {
 /// sample 1 (30°). A single sample at 30°, or 25° steps, succeed: the continuation from one sample
 /// to the next (`Analysis::position`: Taylor prediction over the whole step, then the step split
 /// in pieces of at most 0.2 rad started from that prediction) loses the loop. No friction, no loads.
+/// Fixed (moves longer than 0.2 rad by continuation in the drive coordinate, each piece predicted
+/// along the path's tangent): the result must also be on the same assembly branch as a run in 5°
+/// steps (the samples at the same crank angles agree), not merely assembled, in steps from 30° to
+/// 120°.
 #[test]
-#[ignore = "bug: reachable crank-rocker configuration reported as 'no assembly' (30° steps)"]
 fn crank_rocker_assembles_at_30_degree_steps() {
     let inertial = |x: f64| {
         format!(
@@ -1364,14 +1473,32 @@ fn crank_rocker_assembles_at_30_degree_steps() {
         inertial(0.45),
         inertial(0.5)
     );
-    let scenario = r#"{"gravity": [0, 0, 0],
-        "drive": {"joint": "crank_joint", "speed": 1.0, "start": "0deg", "step": "30deg", "steps": 12}}"#;
-    let mech = tribo::urdf::parse_urdf(&urdf, Path::new("crank_rocker.urdf")).unwrap();
-    let scen =
-        tribo::scenario::read::parse_scenario(scenario, Path::new("crank_rocker.json")).unwrap();
-    let scene = Scene::new(mech, &scen, ModelChoice::Auto).unwrap();
-    if let Err(e) = run(&scene, Method::Newton) {
-        panic!("{e}");
+    let analyse = |step: &str, steps: usize| {
+        let scenario = format!(
+            r#"{{"gravity": [0, 0, 0],
+        "drive": {{"joint": "crank_joint", "speed": 1.0, "start": "0deg", "step": "{step}", "steps": {steps}}}}}"#
+        );
+        let mech = tribo::urdf::parse_urdf(&urdf, Path::new("crank_rocker.urdf")).unwrap();
+        let scen = tribo::scenario::read::parse_scenario(&scenario, Path::new("crank_rocker.json"))
+            .unwrap();
+        let scene = Scene::new(mech, &scen, ModelChoice::Auto).unwrap();
+        run(&scene, Method::Newton).unwrap_or_else(|e| panic!("{step} steps: {e}"))
+    };
+    let fine = analyse("5deg", 72);
+    // Up to steps of a third of a turn, where a Newton step from the prediction lands on the other
+    // assembly branch or nowhere: every sample on the branch the 5° run follows.
+    for degrees in [30, 45, 60, 90, 120] {
+        let coarse = analyse(&format!("{degrees}deg"), 360 / degrees);
+        let mut same_angles = fine.clone();
+        same_angles.steps = fine.steps.iter().step_by(degrees / 5).cloned().collect();
+        assert_eq!(same_angles.steps.len(), coarse.steps.len());
+        if let Err(e) = agree(
+            &same_angles,
+            &coarse,
+            &format!("{degrees}° steps against 5° steps"),
+        ) {
+            panic!("{e}");
+        }
     }
 }
 
@@ -1381,9 +1508,10 @@ fn crank_rocker_assembles_at_30_degree_steps() {
 /// `piston_pin` together opposing the motion". The equations have a solution (Newton's, which
 /// balances power). The paper's secant iteration does not converge with a preload (a non-homogeneous
 /// law), and `solve::unsatisfiable_friction` then tests subsets of the terms but never the full set:
-/// every joint "locks together" when the full set is solvable too.
+/// every joint "locks together" when the full set is solvable too. Fixed: where the paper's method
+/// (or the fixed point) gives up, Newton from the frictionless start solves the sample, which is
+/// flagged `solved_by:newton`; `unsatisfiable_friction` first tries the full set.
 #[test]
-#[ignore = "bug: --method paper claims self-locking where Newton solves (slider preload)"]
 fn paper_method_does_not_claim_self_locking_with_a_preload() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/slider_crank.urdf");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -1406,6 +1534,15 @@ fn paper_method_does_not_claim_self_locking_with_a_preload() {
             if let Err(e) = agree(&newton, &paper, "paper") {
                 panic!("{e}");
             }
+            // Where the paper's secant gave up (sample 14 on), the sample says Newton solved it.
+            assert!(
+                paper.steps[14]
+                    .flags
+                    .iter()
+                    .any(|f| f == "solved_by:newton"),
+                "{:?}",
+                paper.steps[14].flags
+            );
         }
         Err(e) => assert!(
             !e.to_string().contains("self-locking"),
@@ -1420,8 +1557,10 @@ fn paper_method_does_not_claim_self_locking_with_a_preload() {
 /// N; the paper's method and the fixed point, started from the frictionless solution, report
 /// −17.33 N·m with −4.19 N. Both have a residual below 1e-15 and both balance power. The report
 /// gives one of them without a word. Expected: the sample is flagged (or refused) as not unique.
+/// Fixed (`solve::uniqueness`): Newton's solution has the friction-augmented matrix oriented
+/// against φ_qᵀ (`several_friction_solutions`), the other one has it so with the guide's load
+/// reversed (`friction_solution_may_not_be_unique`).
 #[test]
-#[ignore = "gap: several solutions of the friction equations are not reported"]
 fn several_friction_solutions_are_reported() {
     let urdf = r#"<?xml version="1.0"?>
 <robot name="random_slider_crank" xmlns:tribo="urn:tribo:urdf:1">
@@ -1473,12 +1612,16 @@ fn several_friction_solutions_are_reported() {
         a.residual < 1e-12 && b.residual < 1e-12,
         "both are solutions of the equations"
     );
+    // Both reports must say it: the solution on the folded sheet (Newton's here) as
+    // `several_friction_solutions`, the other one at least as possibly not unique.
     if (ta - tb).abs() > 1e-8 * ta.abs() {
-        assert!(
-            a.flags
+        let says = |flags: &[String]| {
+            flags
                 .iter()
-                .chain(&b.flags)
-                .any(|f| f.contains("unique") || f.contains("solutions")),
+                .any(|f| f.contains("unique") || f.contains("solutions"))
+        };
+        assert!(
+            says(&a.flags) && says(&b.flags),
             "sample 9 has two solutions (drive torque {ta} and {tb} N·m), but the reports say \
              nothing: flags {:?} and {:?}",
             a.flags,
