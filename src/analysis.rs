@@ -12,7 +12,7 @@ use crate::model::JointKind;
 use crate::report::{JointResult, LinkState, Report, Step, Summary};
 use crate::scenario::TableAxis;
 use crate::scene::{AppliedLoad, ForceKind, Scene, Warning};
-use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem};
+use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem, MAX_LOAD};
 use nalgebra::DVector;
 use std::time::Instant;
 
@@ -36,7 +36,7 @@ impl Default for Options {
 }
 
 /// Samples used by the warm-start extrapolation (a polynomial of degree HISTORY − 1).
-const HISTORY: usize = 3;
+const HISTORY: usize = 4;
 /// Relative speed below which a joint counts as at rest (sign(0) = 0).
 const ZERO_SPEED: f64 = 1e-10;
 /// Largest change of a driven angle (rad) taken in one assembly step; longer moves are split.
@@ -80,8 +80,8 @@ pub struct Analysis<'s> {
     scene: &'s Scene,
     pub kin: Kinematics,
     solver: solve::Workspace,
-    /// (time, friction part of λ) of the last samples.
-    history: Vec<(f64, DVector<f64>)>,
+    /// The friction loads of the last samples, for the warm start.
+    history: LoadHistory,
     /// The last sample solved, whose state `kin` holds (None before the first).
     last_solved: Option<usize>,
     targets: DriveTargets,
@@ -97,7 +97,7 @@ impl<'s> Analysis<'s> {
             scene,
             kin: Kinematics::new(model),
             solver: solve::Workspace::new(model.nv()),
-            history: Vec::new(),
+            history: LoadHistory::new(scene.mechanism.joints.len()),
             last_solved: None,
             targets: DriveTargets::default(),
             moment_rows: (0..model.nv())
@@ -280,16 +280,22 @@ impl<'s> Analysis<'s> {
             b,
             terms,
             moment_rows: &self.moment_rows,
+            unreduced: self.kin.reduction.as_ref().map(|red| solve::Unreduced {
+                jac: &self.kin.eval.jac,
+                q: &red.q,
+            }),
         };
-        // Warm start: this sample's frictionless multipliers (one solve with the LU of φ_q that the
-        // kinematics left) plus the friction part extrapolated from the previous samples.
-        let mut frictionless = problem.b.clone();
-        self.kin.lu.solve_transpose(&mut frictionless);
-        let mut lambda = frictionless.clone();
-        if let Some(delta) = extrapolate(&self.history, time) {
-            lambda += delta;
-        }
+        // Warm start (Newton): the solution of φ_qᵀλ = b + Σ dₖ f̂ₖ, one solve with the LU of φ_q that
+        // the kinematics left, as the frictionless start is, with the friction magnitudes f̂ₖ of the
+        // joints' loads extrapolated from the previous samples. Nothing of this sample but b and the
+        // geometry goes into it: the friction law is first evaluated at this sample by the iteration.
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
+        let mut lambda = problem.b.clone();
+        if warm {
+            self.history
+                .add_predicted_friction(&problem.terms, time, &mut lambda);
+        }
+        self.kin.lu.solve_transpose(&mut lambda);
         let solution = solve::solve(
             &problem,
             opts.method,
@@ -364,10 +370,7 @@ impl<'s> Analysis<'s> {
                 friction_range[rest.joint] = Some([a.min(b), a.max(b)]);
             }
         }
-        self.history.push((time, &lambda - &frictionless));
-        if self.history.len() > HISTORY {
-            self.history.remove(0);
-        }
+        self.history.record(&problem.terms, time, &lambda);
         // Without any friction: the loads alone (differs from the warm start's λ by the damping and
         // constant friction of `<dynamics>`).
         let mut pure = b_frictionless;
@@ -706,22 +709,94 @@ fn velocity_scales(model: &dyn Model, q: &[f64], v: &[f64]) -> (f64, f64) {
     (omega, speed + omega * model.length_scale())
 }
 
-/// Polynomial extrapolation of the last samples' friction part of λ to `time`.
-fn extrapolate(h: &[(f64, DVector<f64>)], time: f64) -> Option<DVector<f64>> {
-    let last = h.last()?;
-    let mut out = DVector::zeros(last.1.len());
-    for (i, (ti, li)) in h.iter().enumerate() {
-        let mut w = 1.0;
-        for (j, (tj, _)) in h.iter().enumerate() {
-            if i != j {
-                let d = ti - tj;
-                if d == 0.0 {
-                    return Some(last.1.clone());
+/// The load vectors yₖ = Lₖλ of the joints with load-dependent friction over the last [`HISTORY`]
+/// samples, in a ring allocated once: the warm start extrapolates the loads (smooth, signed) rather
+/// than the magnitudes (a guide's |N| has a kink where N changes sign) or λ (whose friction part
+/// also moves with the geometry, which the start takes exactly from this sample's φ_q and dₖ).
+#[derive(Debug, Clone)]
+struct LoadHistory {
+    /// Sample time of each slot.
+    time: [f64; HISTORY],
+    /// Per slot and joint: the load vector, when the joint had a friction term.
+    load: Vec<[Option<[f64; MAX_LOAD]>; HISTORY]>,
+    /// Slots filled (at most HISTORY); the newest is `newest`.
+    len: usize,
+    newest: usize,
+}
+
+impl LoadHistory {
+    fn new(joints: usize) -> Self {
+        Self {
+            time: [0.0; HISTORY],
+            load: vec![[None; HISTORY]; joints],
+            len: 0,
+            newest: 0,
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Slot of the `age`-th newest sample (0 the newest).
+    fn slot(&self, age: usize) -> usize {
+        (self.newest + HISTORY - age) % HISTORY
+    }
+
+    /// Records the converged loads of this sample's terms.
+    fn record(&mut self, terms: &[FrictionTerm], time: f64, lambda: &DVector<f64>) {
+        self.newest = (self.newest + 1) % HISTORY;
+        self.len = (self.len + 1).min(HISTORY);
+        let slot = self.newest;
+        self.time[slot] = time;
+        for l in &mut self.load {
+            l[slot] = None;
+        }
+        for t in terms {
+            let mut y = [0.0; MAX_LOAD];
+            t.load(lambda.as_slice(), &mut y);
+            self.load[t.joint][slot] = Some(y);
+        }
+    }
+
+    /// Adds Σ dₖ f̂ₖ to `rhs`: f̂ₖ = hₖ(ŷₖ) + cₖ with ŷₖ the polynomial extrapolation to `time` of the
+    /// joint's loads over the newest consecutive samples that had them (none: f̂ₖ = 0, the
+    /// frictionless start for that term).
+    fn add_predicted_friction(&self, terms: &[FrictionTerm], time: f64, rhs: &mut DVector<f64>) {
+        for t in terms {
+            let loads = &self.load[t.joint];
+            let n = (0..self.len)
+                .take_while(|&age| loads[self.slot(age)].is_some())
+                .count();
+            if n == 0 {
+                continue;
+            }
+            let dim = t.law.load_dim();
+            let mut y = [0.0; MAX_LOAD];
+            for i in 0..n {
+                let si = self.slot(i);
+                // Lagrange weight of node i at `time`.
+                let mut w = 1.0;
+                for j in (0..n).filter(|&j| j != i) {
+                    let tj = self.time[self.slot(j)];
+                    w *= (time - tj) / (self.time[si] - tj);
                 }
-                w *= (time - tj) / d;
+                let yi = loads[si].as_ref().expect("counted above");
+                for (a, b) in y[..dim].iter_mut().zip(yi) {
+                    *a += w * b;
+                }
+            }
+            if !y.iter().all(|v| v.is_finite()) {
+                continue;
+            }
+            let f = t.law.value(&y[..dim]) + t.constant;
+            for &(i, d) in &t.geometry.dir {
+                rhs[i] += f * d;
             }
         }
-        out.axpy(w, li, 1.0);
     }
-    Some(out)
 }

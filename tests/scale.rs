@@ -40,9 +40,8 @@
 //!
 //! Each of the three methods is checked (with the relative criterion `--tol`; the paper's
 //! absolute criterion |Δλ| < tol in SI units is not scale-free by definition), in the planar model
-//! that `--model auto` picks for these mechanisms, and in the spatial model: there the values
-//! scale, but the iteration counts do not (`spatial_model_iteration_counts_scale`, ignored until
-//! fixed, says why).
+//! that `--model auto` picks for these mechanisms, and in the spatial model, which sees them with
+//! redundant constraints: values and iteration counts alike.
 //!
 //! Absolute lengths elsewhere, not exercised here (the shipped models give their pin radii in the
 //! tags): `src/urdf/geometry.rs` `MIN_SIZE = 1e-3` m floors the link size used for the
@@ -688,15 +687,13 @@ fn spatial_model_values_scale() {
     check_robot("four_bar", ModelChoice::Spatial, what);
 }
 
-/// …but the iteration counts do not: with lengths ×1e3 (only), samples take one friction iteration
-/// more or less with every method (four-bar, Newton at 1e-10: sample 13 converges in 1 iteration
-/// at residual 4.9e-11 unscaled, needs 2 scaled). The paper's method is not warm-started, so it is
-/// the stopping test that depends on the length unit: with redundant constraints the unknowns are
-/// μ = Qᵀλ of the QR of φ_q (`kinematics::Reduction`), which mixes forces (N) and moments (N·m), and
-/// the scale of `solve::relative_residual` sums |Rᵀᵢⱼ μⱼ| in those mixed variables. Reported to the
-/// lead; un-ignore when fixed.
+/// …and so do the iteration counts. With redundant constraints the unknowns are μ = Qᵀλ of the QR
+/// of φ_q (`kinematics::Reduction`), which mixes forces (N) and moments (N·m): a residual scale
+/// summed over Rᵀ's terms in μ changed with the length unit (four-bar, Newton at 1e-10: sample 13
+/// converged in 1 iteration at residual 4.9e-11 unscaled, needed 2 with lengths ×1e3), as did a
+/// warm start extrapolated in μ. The scale is now summed over φ_qᵀ's terms in λ = Qμ
+/// (`solve::Problem::unreduced`), and the warm start extrapolates the joints' loads.
 #[test]
-#[ignore = "spatial model: iteration counts change with the length unit (see the comment)"]
 fn spatial_model_iteration_counts_scale() {
     let what = Check {
         values: false,

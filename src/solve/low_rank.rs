@@ -142,6 +142,7 @@ mod tests {
             b: DVector::from_vec(vec![1.0, 2.0, -1.0, 0.5]),
             terms,
             moment_rows: &moment_rows,
+            unreduced: None,
         };
         let lambda = DVector::from_vec(vec![3.0, -1.0, 2.0, 0.7]);
         let mut jlu = Factorization::Dense(Lu::new(4));

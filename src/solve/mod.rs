@@ -106,6 +106,19 @@ pub struct Problem<'a> {
     pub terms: Vec<FrictionTerm>,
     /// Which rows of the equations are moments (N·m) rather than forces (N).
     pub moment_rows: &'a [bool],
+    /// Set when the constraints are redundant and the unknowns are μ with λ = Qμ (`jac` is then R
+    /// of φ_q = QR): the residual's scale is taken over φ_q's terms in λ, whose units are those of
+    /// the joints, rather than over R's, which mix forces and moments (and so the length unit).
+    pub unreduced: Option<Unreduced<'a>>,
+}
+
+/// φ_q and Q of a redundant φ_q = QR, for [`Problem::unreduced`].
+#[derive(Debug, Clone, Copy)]
+pub struct Unreduced<'a> {
+    /// φ_q, m × nv.
+    pub jac: &'a Jacobian,
+    /// Q, m × nv with orthonormal columns: λ = Qμ.
+    pub q: &'a nalgebra::DMatrix<f64>,
 }
 
 /// How a sample ended.
@@ -147,6 +160,8 @@ pub struct Workspace {
     pub step: DVector<f64>,
     pub f: Vec<f64>,
     pub scale: Vec<f64>,
+    /// λ = Qμ when the problem is reduced ([`Problem::unreduced`]).
+    pub expanded: DVector<f64>,
     /// The friction-augmented matrix as a low-rank update of φ_qᵀ (few terms).
     low_rank: low_rank::LowRank,
     use_low_rank: bool,
@@ -161,6 +176,7 @@ impl Workspace {
             step: DVector::zeros(n),
             f: Vec::new(),
             scale: vec![0.0; n],
+            expanded: DVector::zeros(0),
             low_rank: Default::default(),
             use_low_rank: false,
         }

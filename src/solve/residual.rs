@@ -1,6 +1,7 @@
 //! The residual of the dynamic equations and its scale-free size.
 
 use super::{Problem, Workspace};
+use crate::constraints::Jacobian;
 use nalgebra::DVector;
 
 /// R(λ) = φ_qᵀλ − b − Σ dₖ fₖ(λ) into `ws.r`; the magnitudes fₖ into `ws.f`.
@@ -16,17 +17,32 @@ pub fn residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) {
     }
 }
 
+/// scaleᵢ += Σⱼ |Jⱼᵢ λⱼ|.
+fn add_terms(jac: &Jacobian, lambda: &[f64], scale: &mut [f64]) {
+    for (r, l) in lambda.iter().enumerate().take(jac.nrows()) {
+        let (cols, vals) = jac.row(r);
+        for (&c, v) in cols.iter().zip(vals) {
+            scale[c] += (v * l).abs();
+        }
+    }
+}
+
 /// max|Rᵢ| over the size of the terms in row i, taken separately over force rows and moment rows
-/// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|).
+/// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|),
+/// with J = φ_q and λ expanded from μ when the problem is reduced ([`super::Problem::unreduced`]).
 pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) -> f64 {
     residual(p, lambda, ws);
     for (s, b) in ws.scale.iter_mut().zip(p.b.iter()) {
         *s = b.abs();
     }
-    for r in 0..p.jac.nrows() {
-        let (cols, vals) = p.jac.row(r);
-        for (&c, v) in cols.iter().zip(vals) {
-            ws.scale[c] += (v * lambda[r]).abs();
+    match p.unreduced {
+        None => add_terms(p.jac, lambda.as_slice(), &mut ws.scale),
+        Some(u) => {
+            if ws.expanded.len() != u.q.nrows() {
+                ws.expanded = DVector::zeros(u.q.nrows());
+            }
+            ws.expanded.gemv(1.0, u.q, lambda, 0.0);
+            add_terms(u.jac, ws.expanded.as_slice(), &mut ws.scale);
         }
     }
     for (t, f) in p.terms.iter().zip(&ws.f) {
