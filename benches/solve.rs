@@ -6,14 +6,18 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::path::Path;
-use tribo::analysis::{Analysis, Options};
+use tribo::analysis::{Analysis, Options, SampleResult};
 use tribo::scene::{ModelChoice, Scene};
 use tribo::solve::{Criterion as Tol, Method};
 
 fn trajectory(scene: &Scene, opts: &Options) -> usize {
     let mut a = Analysis::new(scene);
+    let mut r = SampleResult::empty();
     (0..scene.schedule.samples.len())
-        .map(|k| a.sample(k, opts).expect("solves").iterations)
+        .map(|k| {
+            a.sample_into(k, opts, &mut r).expect("solves");
+            r.iterations
+        })
         .sum()
 }
 

@@ -73,6 +73,66 @@ struct Equations {
     resting: Vec<FrictionTerm>,
     relative_velocity: Vec<f64>,
     signs: Vec<f64>,
+    /// Scratch for one joint's friction geometry.
+    unit: FrictionGeometry,
+    /// Terms not used by this sample, kept with their storage for the next.
+    spare_terms: Vec<FrictionTerm>,
+}
+
+impl Equations {
+    fn empty() -> Self {
+        Self {
+            b: DVector::zeros(0),
+            b_frictionless: DVector::zeros(0),
+            terms: Vec::new(),
+            resting: Vec::new(),
+            relative_velocity: Vec::new(),
+            signs: Vec::new(),
+            unit: FrictionGeometry::default(),
+            spare_terms: Vec::new(),
+        }
+    }
+}
+
+/// Buffers of the hot loop, reused from one sample to the next so that a sample allocates nothing
+/// once the first has sized them (issue 4, item 5).
+struct Scratch {
+    /// The equations' buffers between samples.
+    equations: Equations,
+    /// The state before the sample, restored when it fails.
+    saved: (DVector<f64>, DVector<f64>, DVector<f64>),
+    /// Drive positions the assembly starts from.
+    from: Vec<f64>,
+    /// The multipliers (μ when the constraints are redundant).
+    lambda: DVector<f64>,
+    /// The frictionless multipliers.
+    pure: DVector<f64>,
+}
+
+/// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
+/// `clone_from` allocates anew).
+fn zeros(v: &mut DVector<f64>, n: usize) {
+    if v.len() == n {
+        v.fill(0.0);
+    } else {
+        *v = DVector::zeros(n);
+    }
+}
+
+impl SampleResult {
+    /// A result to pass to [`Analysis::sample_into`], which sizes it.
+    pub fn empty() -> Self {
+        Self {
+            lambda: DVector::zeros(0),
+            iterations: 0,
+            residual: 0.0,
+            flags: Vec::new(),
+            friction: Vec::new(),
+            relative_velocity: Vec::new(),
+            frictionless_efforts: Vec::new(),
+            friction_range: Vec::new(),
+        }
+    }
 }
 
 /// Per-scene workspace.
@@ -88,6 +148,7 @@ pub struct Analysis<'s> {
     moment_rows: Vec<bool>,
     /// The method of the last sample solved (for messages).
     method: Method,
+    scratch: Scratch,
 }
 
 impl<'s> Analysis<'s> {
@@ -104,6 +165,17 @@ impl<'s> Analysis<'s> {
                 .map(|i| model.velocity_is_angular(i))
                 .collect(),
             method: Method::Newton,
+            scratch: Scratch {
+                equations: Equations::empty(),
+                saved: (
+                    DVector::zeros(model.nq()),
+                    DVector::zeros(model.nv()),
+                    DVector::zeros(model.nv()),
+                ),
+                from: Vec::new(),
+                lambda: DVector::zeros(model.nv()),
+                pure: DVector::zeros(model.nv()),
+            },
         }
     }
 
@@ -145,11 +217,12 @@ impl<'s> Analysis<'s> {
     /// sample, a Taylor prediction from the previous one after that; long moves in small steps.
     fn position(&mut self, k: usize) -> Result<()> {
         let model = self.model();
-        let from: Vec<f64> = if let Some(last) = self.last_solved {
+        let mut from = std::mem::take(&mut self.scratch.from);
+        if let Some(last) = self.last_solved {
             // From the last sample that was solved (the previous one, unless it was skipped).
             let dt = self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
             self.kin.predict(model, dt);
-            self.scene.schedule.samples[last].position.clone()
+            from.clone_from(&self.scene.schedule.samples[last].position);
         } else {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
             let q0 = model.q0();
@@ -172,17 +245,17 @@ impl<'s> Analysis<'s> {
             self.kin
                 .solve_position(model, &reference)
                 .map_err(|f| self.no_assembly(k, f, true))?;
-            here
-        };
+            from = here;
+        }
         self.set_targets(k);
-        let to = self.targets.position.clone();
+        let to = &self.targets.position;
         let length = model.length_scale();
         let span = self
             .scene
             .schedule
             .joints
             .iter()
-            .zip(from.iter().zip(&to))
+            .zip(from.iter().zip(to))
             .fold(0.0f64, |m, (&j, (a, b))| {
                 let unit = if self.scene.mechanism.joints[j].kind == JointKind::Prismatic {
                     0.25 * length
@@ -200,7 +273,11 @@ impl<'s> Analysis<'s> {
         for p in 1..pieces {
             let f = p as f64 / pieces as f64;
             let mid = DriveTargets {
-                position: from.iter().zip(&to).map(|(a, b)| a + (b - a) * f).collect(),
+                position: from
+                    .iter()
+                    .zip(&self.targets.position)
+                    .map(|(a, b)| a + (b - a) * f)
+                    .collect(),
                 velocity: self.targets.velocity.clone(),
                 acceleration: self.targets.acceleration.clone(),
             };
@@ -208,6 +285,7 @@ impl<'s> Analysis<'s> {
                 .solve_position(model, &mid)
                 .map_err(|e| self.no_assembly(k, e, false))?;
         }
+        self.scratch.from = from;
         self.kin
             .solve_position(model, &self.targets)
             .map_err(|e| self.no_assembly(k, e, false))?;
@@ -237,31 +315,45 @@ impl<'s> Analysis<'s> {
     /// Solves sample `k`. After a failure the workspace returns to the last solved sample, so that
     /// [`Self::run_skipping`] can go on with the next one.
     pub fn sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
-        let saved = (
-            self.kin.q.clone(),
-            self.kin.v.clone(),
-            self.kin.vdot.clone(),
-        );
-        match self.solve_sample(k, opts) {
-            Ok(r) => {
+        let mut out = SampleResult::empty();
+        self.sample_into(k, opts, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::sample`] into `out`, reusing its storage: the loop that solves sample after sample
+    /// with one result allocates nothing per sample (unless a sample is flagged or has a joint at
+    /// rest). On failure `out` holds no meaningful values.
+    pub fn sample_into(&mut self, k: usize, opts: &Options, out: &mut SampleResult) -> Result<()> {
+        let (q, v, vdot) = &mut self.scratch.saved;
+        q.copy_from(&self.kin.q);
+        v.copy_from(&self.kin.v);
+        vdot.copy_from(&self.kin.vdot);
+        match self.solve_sample(k, opts, out) {
+            Ok(()) => {
                 self.last_solved = Some(k);
-                Ok(r)
+                Ok(())
             }
             Err(e) => {
-                (self.kin.q, self.kin.v, self.kin.vdot) = saved;
+                let (q, v, vdot) = &self.scratch.saved;
+                self.kin.q.copy_from(q);
+                self.kin.v.copy_from(v);
+                self.kin.vdot.copy_from(vdot);
                 self.history.clear();
                 Err(e)
             }
         }
     }
 
-    fn solve_sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
+    fn solve_sample(&mut self, k: usize, opts: &Options, out: &mut SampleResult) -> Result<()> {
         let model = self.model();
         self.method = opts.method;
         self.position(k)?;
         self.kin.solve_rates(model, &self.targets);
         let time = self.scene.schedule.samples[k].time;
-        let mut flags = Vec::new();
+        let mut flags = std::mem::take(&mut out.flags);
+        flags.clear();
+        let mut spare = std::mem::replace(&mut self.scratch.equations, Equations::empty());
+        spare.relative_velocity = std::mem::take(&mut out.relative_velocity);
         let Equations {
             b,
             b_frictionless,
@@ -269,7 +361,9 @@ impl<'s> Analysis<'s> {
             resting,
             relative_velocity,
             signs,
-        } = self.equations(k, &mut flags);
+            unit,
+            spare_terms,
+        } = self.equations(k, &mut flags, spare);
         // With redundant constraints the unknowns are μ with λ = Qμ (see `kinematics::Reduction`).
         let jac = match &self.kin.reduction {
             None => &self.kin.eval.jac,
@@ -290,7 +384,8 @@ impl<'s> Analysis<'s> {
         // joints' loads extrapolated from the previous samples. Nothing of this sample but b and the
         // geometry goes into it: the friction law is first evaluated at this sample by the iteration.
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
-        let mut lambda = problem.b.clone();
+        let mut lambda = std::mem::replace(&mut self.scratch.lambda, DVector::zeros(0));
+        lambda.copy_from(&problem.b);
         if warm {
             self.history
                 .add_predicted_friction(&problem.terms, time, &mut lambda);
@@ -331,7 +426,9 @@ impl<'s> Analysis<'s> {
             });
         }
         // Friction per joint, from the converged multipliers.
-        let mut friction = vec![0.0; self.scene.mechanism.joints.len()];
+        let mut friction = std::mem::take(&mut out.friction);
+        friction.clear();
+        friction.resize(self.scene.mechanism.joints.len(), 0.0);
         for (j, f) in self.scene.friction.iter().enumerate() {
             friction[j] = signs[j] * f.constant - f.damping * relative_velocity[j];
         }
@@ -341,7 +438,9 @@ impl<'s> Analysis<'s> {
         }
         // At a reversal (sign(0) = 0) Coulomb's law allows any friction up to its magnitude: the
         // range is bounded by the solutions with the friction of that joint fully on either side.
-        let mut friction_range = vec![None; self.scene.mechanism.joints.len()];
+        let mut friction_range = std::mem::take(&mut out.friction_range);
+        friction_range.clear();
+        friction_range.resize(self.scene.mechanism.joints.len(), None);
         for rest in &resting {
             let mut bounds = Vec::new();
             for side in [1.0, -1.0] {
@@ -373,23 +472,44 @@ impl<'s> Analysis<'s> {
         self.history.record(&problem.terms, time, &lambda);
         // Without any friction: the loads alone (differs from the warm start's λ by the damping and
         // constant friction of `<dynamics>`).
-        let mut pure = b_frictionless;
+        let mut pure = std::mem::replace(&mut self.scratch.pure, DVector::zeros(0));
+        pure.copy_from(&b_frictionless);
         self.kin.lu.solve_transpose(&mut pure);
-        let (lambda, pure) = match &self.kin.reduction {
-            None => (lambda, pure),
-            Some(red) => (red.expand(&lambda), red.expand(&pure)),
+        out.frictionless_efforts.clear();
+        match &self.kin.reduction {
+            None => {
+                zeros(&mut out.lambda, lambda.len());
+                out.lambda.copy_from(&lambda);
+                out.frictionless_efforts
+                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+            }
+            Some(red) => {
+                out.lambda = red.expand(&lambda);
+                let pure = red.expand(&pure);
+                out.frictionless_efforts
+                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+            }
+        }
+        out.iterations = solution.iterations;
+        out.residual = solution.residual;
+        out.flags = flags;
+        out.friction = friction;
+        out.relative_velocity = relative_velocity;
+        out.friction_range = friction_range;
+        // The buffers back for the next sample.
+        self.scratch.lambda = lambda;
+        self.scratch.pure = pure;
+        self.scratch.equations = Equations {
+            b: problem.b,
+            b_frictionless,
+            terms: problem.terms,
+            resting: Vec::new(),
+            relative_velocity: Vec::new(),
+            signs,
+            unit,
+            spare_terms,
         };
-        let frictionless_efforts = model.drivers().iter().map(|d| -pure[d.row]).collect();
-        Ok(SampleResult {
-            lambda,
-            iterations: solution.iterations,
-            residual: solution.residual,
-            flags,
-            friction,
-            relative_velocity,
-            frictionless_efforts,
-            friction_range,
-        })
+        Ok(())
     }
 
     fn no_solution(&self, k: usize, f: Failure) -> Error {
@@ -432,7 +552,7 @@ impl<'s> Analysis<'s> {
     /// The equations of the current sample: b, and one term per joint with load-dependent
     /// friction. Also every joint's relative velocity and friction sign.
     #[allow(clippy::type_complexity)]
-    fn equations(&self, k: usize, flags: &mut Vec<String>) -> Equations {
+    fn equations(&self, k: usize, flags: &mut Vec<String>, spare: Equations) -> Equations {
         let scene = self.scene;
         let model = self.model();
         let (q, v, vdot) = (
@@ -441,7 +561,17 @@ impl<'s> Analysis<'s> {
             self.kin.vdot.as_slice(),
         );
         let nv = model.nv();
-        let mut b = DVector::zeros(nv);
+        let Equations {
+            mut b,
+            mut b_frictionless,
+            mut terms,
+            relative_velocity: mut rel,
+            mut signs,
+            mut unit,
+            mut spare_terms,
+            ..
+        } = spare;
+        zeros(&mut b, nv);
         model.inertia_and_gravity(q, v, vdot, &scene.gravity, b.as_mut_slice());
         let sample = &scene.schedule.samples[k];
         for load in &scene.loads {
@@ -491,12 +621,17 @@ impl<'s> Analysis<'s> {
                 }
             }
         }
-        let b_frictionless = b.clone();
+        zeros(&mut b_frictionless, nv);
+        b_frictionless.copy_from(&b);
         let (omega_scale, v_scale) = velocity_scales(model, q, v);
-        let (mut terms, mut resting) = (Vec::new(), Vec::new());
+        let mut resting = Vec::new();
         let nj = scene.mechanism.joints.len();
-        let (mut rel, mut signs) = (vec![0.0; nj], vec![0.0; nj]);
-        let mut unit = FrictionGeometry::default();
+        for x in [&mut rel, &mut signs] {
+            x.clear();
+            x.resize(nj, 0.0);
+        }
+        // Terms are written over the last sample's (keeping their storage), `used` of them.
+        let mut used = 0;
         for (j, f) in scene.friction.iter().enumerate() {
             let Some((_, rate)) = model.joint_coordinate(j, q, v) else {
                 continue;
@@ -532,32 +667,42 @@ impl<'s> Analysis<'s> {
                 b[i] += constant * d;
             }
             if let Some(law) = f.law {
-                let mut geometry = unit.clone();
-                for e in &mut geometry.dir {
-                    e.1 *= s;
-                }
-                let term = FrictionTerm {
-                    joint: j,
-                    geometry,
-                    law,
-                    constant: f.constant,
-                };
                 if s != 0.0 {
-                    terms.push(term);
+                    if used == terms.len() {
+                        terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
+                            joint: j,
+                            geometry: FrictionGeometry::default(),
+                            law,
+                            constant: f.constant,
+                        }));
+                    }
+                    let term = &mut terms[used];
+                    used += 1;
+                    (term.joint, term.law, term.constant) = (j, law, f.constant);
+                    term.geometry.dir.clone_from(&unit.dir);
+                    term.geometry.load.clone_from(&unit.load);
+                    for e in &mut term.geometry.dir {
+                        e.1 *= s;
+                    }
                 } else if at_rest {
                     resting.push(FrictionTerm {
+                        joint: j,
                         geometry: unit.clone(),
-                        ..term
+                        law,
+                        constant: f.constant,
                     });
                 }
             }
         }
+        spare_terms.extend(terms.drain(used..));
         Equations {
             b,
             b_frictionless,
             terms,
             resting,
             relative_velocity: rel,
+            unit,
+            spare_terms,
             signs,
         }
     }
@@ -589,12 +734,13 @@ impl<'s> Analysis<'s> {
         let mut steps = Vec::with_capacity(n);
         let (mut total, mut solve_seconds) = (0, 0.0);
         let (mut failures, mut warnings) = (Vec::new(), self.scene.warnings.clone());
+        let mut r = SampleResult::empty();
         for k in 0..n {
             let started = Instant::now();
-            let result = self.sample(k, opts);
+            let result = self.sample_into(k, opts, &mut r);
             solve_seconds += started.elapsed().as_secs_f64();
             match result {
-                Ok(r) => {
+                Ok(()) => {
                     total += r.iterations;
                     steps.push(self.step(k, &r, opts));
                 }
@@ -698,14 +844,7 @@ impl<'s> Analysis<'s> {
 /// Largest link angular speed, and largest point speed (centre of mass speed plus angular speed
 /// times the length scale): the scales against which a relative velocity counts as zero.
 fn velocity_scales(model: &dyn Model, q: &[f64], v: &[f64]) -> (f64, f64) {
-    let zero = vec![0.0; v.len()];
-    let motions = model.link_motions(q, v, &zero);
-    let omega = motions
-        .iter()
-        .fold(0.0f64, |m, (_, s)| m.max(s.angular_velocity.norm()));
-    let speed = motions
-        .iter()
-        .fold(0.0f64, |m, (_, s)| m.max(s.velocity.norm()));
+    let (omega, speed) = model.speed_scales(q, v);
     (omega, speed + omega * model.length_scale())
 }
 

@@ -29,8 +29,10 @@ pub fn time_analysis(scene: &Scene, opts: &Options, min_seconds: f64) -> Result<
         let mut analysis = Analysis::new(scene);
         let t = Instant::now();
         let mut iterations = 0;
+        let mut r = crate::analysis::SampleResult::empty();
         for k in 0..scene.schedule.samples.len() {
-            iterations += analysis.sample(k, opts)?.iterations;
+            analysis.sample_into(k, opts, &mut r)?;
+            iterations += r.iterations;
         }
         times.push(t.elapsed().as_secs_f64() / samples as f64);
         total_iterations = iterations;

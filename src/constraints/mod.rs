@@ -145,6 +145,17 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     ) -> (Vector3<f64>, Vector3<f64>);
     /// Motion of every moving link's centre of mass: (link, motion).
     fn link_motions(&self, q: &[f64], v: &[f64], vdot: &[f64]) -> Vec<(LinkId, LinkMotion)>;
+    /// The largest angular speed and the largest centre-of-mass speed of the moving links at
+    /// (q, v). The default goes through [`Model::link_motions`]; a model can say it without
+    /// allocating, as the hot loop asks it at every sample.
+    fn speed_scales(&self, q: &[f64], v: &[f64]) -> (f64, f64) {
+        let zero = vec![0.0; v.len()];
+        self.link_motions(q, v, &zero)
+            .iter()
+            .fold((0.0f64, 0.0f64), |(w, s), (_, m)| {
+                (w.max(m.angular_velocity.norm()), s.max(m.velocity.norm()))
+            })
+    }
     /// Components of a world vector the model cannot represent (out of the plane), for warnings.
     fn out_of_model(&self, v: &Vector3<f64>) -> f64;
 }

@@ -258,8 +258,8 @@ impl Kinematics {
 
     /// Taylor prediction of the next configuration, `dt` later.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) {
-        let mut dv = self.v.clone();
-        dv.axpy(0.5 * dt, &self.vdot, 1.0);
-        model.integrate(self.q.as_mut_slice(), dv.as_slice(), dt);
+        self.dq.copy_from(&self.v);
+        self.dq.axpy(0.5 * dt, &self.vdot, 1.0);
+        model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), dt);
     }
 }

@@ -185,9 +185,13 @@ impl Workspace {
 
 impl Workspace {
     /// Readies the friction-augmented matrix of this sample's problem: the low-rank form when there
-    /// are few terms, else the full matrix at every factorisation.
+    /// are few terms, else the full matrix at every factorisation. A small dense matrix is
+    /// factorised in full too when that is cheaper than the low-rank form's t solves with φ_q
+    /// (about 2tn² against n³/3 per factorisation: n < 6t, e.g. the slider-crank's n = 9, t = 4).
     fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
-        if p.terms.len() <= low_rank::MAX_TERMS {
+        let (n, t) = (p.b.len(), p.terms.len());
+        let small_dense = matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
+        if t <= low_rank::MAX_TERMS && !small_dense {
             self.low_rank.prepare(p, jlu);
             self.use_low_rank = true;
         } else {

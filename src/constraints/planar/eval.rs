@@ -7,19 +7,21 @@ use crate::constraints::{
 };
 use crate::friction::LoadLaw;
 use crate::model::{JointId, JointKind, LinkId};
-use nalgebra::{Matrix3xX, Vector2, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 
 impl PlanarModel {
     /// The linear map from the joint's multipliers to its reaction (parent on child) at the child's
-    /// joint point: rows (Fx, Fy, M) in plane coordinates, columns the joint's rows of λ.
+    /// joint point: rows (Fx, Fy, M) in plane coordinates, columns the joint's rows of λ (a planar
+    /// joint has at most three; the columns beyond are zero). Fixed-size, as the hot loop builds it.
     pub fn reaction_map(
         &self,
         joint: &PlanarJoint,
         q: &[f64],
         eval: &ConstraintEval,
-    ) -> Matrix3xX<f64> {
+    ) -> Matrix3<f64> {
         let rows = joint.rows;
-        let mut w = Matrix3xX::zeros(rows.len);
+        assert!(rows.len <= 3, "a planar joint has at most three rows");
+        let mut w = Matrix3::zeros();
         let p = self.point(joint.child, joint.sc, q);
         // The generalized force of the rows on a body is −φ_qᵀλ; reduce it to the joint point.
         let mut at_point = |body: usize, sign: f64| {
@@ -172,8 +174,11 @@ impl Model for PlanarModel {
     ) -> (Vector3<f64>, Vector3<f64>) {
         let pj = &self.joints[joint];
         let w = self.reaction_map(pj, q, eval);
-        let lam = nalgebra::DVectorView::from_slice(&lambda[pj.rows.range()], pj.rows.len);
-        let y = w * lam;
+        let y = pj
+            .rows
+            .range()
+            .enumerate()
+            .fold(Vector3::zeros(), |y, (k, r)| y + w.column(k) * lambda[r]);
         (
             self.frame.to_world(&Vector2::new(y[0], y[1])),
             self.frame.n * y[2],
@@ -300,6 +305,13 @@ impl Model for PlanarModel {
                 (b.link, motion)
             })
             .collect()
+    }
+
+    fn speed_scales(&self, _q: &[f64], v: &[f64]) -> (f64, f64) {
+        // Plane coordinates map to the world by a rotation: the speeds are those in the plane.
+        v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
+            (w.max(b[2].abs()), s.max(b[0].hypot(b[1])))
+        })
     }
 
     fn out_of_model(&self, v: &Vector3<f64>) -> f64 {

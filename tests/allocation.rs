@@ -1,0 +1,69 @@
+//! The hot loop allocates nothing per sample (issue 4, item 5): a counting global allocator around
+//! `Analysis::sample_into` on the shipped slider-crank with friction in every joint. The first
+//! samples size the buffers; samples that are flagged or have a joint at rest (their messages and
+//! the friction range at a reversal) may allocate, all others must not.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use tribo::analysis::{Analysis, Options, SampleResult};
+use tribo::scene::{ModelChoice, Scene};
+use tribo::solve::{Criterion, Method};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn slider_crank_samples_allocate_nothing() {
+    let mech = tribo::urdf::read_urdf(Path::new("robots/slider_crank.urdf")).unwrap();
+    let scenario =
+        tribo::scenario::read::read_scenario(Path::new("robots/slider_crank.json")).unwrap();
+    let scene = Scene::new(mech, &scenario, ModelChoice::Auto).unwrap();
+    for method in [Method::Newton, Method::Paper, Method::FixedPoint] {
+        let opts = Options {
+            method,
+            criterion: Criterion::Relative(1e-10),
+            link_states: false,
+        };
+        let mut analysis = Analysis::new(&scene);
+        let mut r = SampleResult::empty();
+        let (mut checked, mut allocating) = (0, Vec::new());
+        for k in 0..scene.schedule.samples.len() {
+            let before = ALLOCATIONS.load(Ordering::Relaxed);
+            analysis.sample_into(k, &opts, &mut r).unwrap();
+            let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+            assert!(r.iterations > 0 || k == 0, "friction iterates");
+            let quiet = r.flags.is_empty() && r.friction_range.iter().all(Option::is_none);
+            if k >= 2 && quiet {
+                checked += 1;
+                if count > 0 {
+                    allocating.push((k, count));
+                }
+            }
+        }
+        assert!(checked > 60, "{}: most samples are checked", method.name());
+        assert!(
+            allocating.is_empty(),
+            "{}: samples that allocate (sample, allocations): {allocating:?}",
+            method.name()
+        );
+    }
+}
