@@ -67,6 +67,10 @@ pub struct Kinematics {
     zero: DVector<f64>,
     /// Characteristic length of the mechanism, for scale-free position tolerances.
     pub length_scale: f64,
+    /// The accelerations of the sample before the last, and the time step between the two (0
+    /// until there are two), for the third-order term of [`Self::predict`].
+    vdot_before: DVector<f64>,
+    dt_before: f64,
 }
 
 /// Why the position problem has no solution near the guess.
@@ -105,6 +109,8 @@ impl Kinematics {
             q_old: DVector::zeros(model.nq()),
             zero: DVector::zeros(nv),
             length_scale: model.length_scale(),
+            vdot_before: DVector::zeros(nv),
+            dt_before: 0.0,
         }
     }
 
@@ -256,10 +262,19 @@ impl Kinematics {
         self.vdot.copy_from(&self.dq);
     }
 
-    /// Taylor prediction of the next configuration, `dt` later.
+    /// Taylor prediction of the next configuration, `dt` later: to third order, the jerk from the
+    /// last two samples' accelerations, so that the position Newton usually converges in one step.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) {
         self.dq.copy_from(&self.v);
         self.dq.axpy(0.5 * dt, &self.vdot, 1.0);
+        if self.dt_before > 0.0 {
+            // + dt²/6 · (v̇ − v̇_before)/dt_before
+            let c = dt * dt / (6.0 * self.dt_before);
+            self.dq.axpy(c, &self.vdot, 1.0);
+            self.dq.axpy(-c, &self.vdot_before, 1.0);
+        }
         model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), dt);
+        self.vdot_before.copy_from(&self.vdot);
+        self.dt_before = dt;
     }
 }

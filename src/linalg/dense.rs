@@ -58,34 +58,30 @@ impl Lu {
         let a = self.lu.as_mut_slice();
         debug_assert_eq!(a.len(), n * n);
         // Equilibrate: rows, then columns, to unit max-norm (plain comparisons: no NaN care needed,
-        // a NaN fails the pivot test below).
+        // a NaN fails the pivot test below). Written over whole columns, as selects rather than
+        // branches, so that the compiler vectorises them.
         let rs = &mut self.row_scale;
         rs.fill(0.0);
-        for j in 0..n {
-            for i in 0..n {
-                let v = a[j * n + i].abs();
-                if v > rs[i] {
-                    rs[i] = v;
-                }
+        for col in a.chunks_exact(n) {
+            for (m, v) in rs.iter_mut().zip(col) {
+                let v = v.abs();
+                *m = if v > *m { v } else { *m };
             }
         }
         for m in rs.iter_mut() {
             *m = if *m > 0.0 { 1.0 / *m } else { 1.0 };
         }
-        for j in 0..n {
-            let col = &mut a[j * n..(j + 1) * n];
+        for (col, cs) in a.chunks_exact_mut(n).zip(self.col_scale.iter_mut()) {
             let mut m = 0.0f64;
-            for i in 0..n {
-                col[i] *= rs[i];
-                let v = col[i].abs();
-                if v > m {
-                    m = v;
-                }
+            for (v, r) in col.iter_mut().zip(rs.iter()) {
+                *v *= r;
+                let x = v.abs();
+                m = if x > m { x } else { m };
             }
-            let cs = if m > 0.0 { 1.0 / m } else { 1.0 };
-            self.col_scale[j] = cs;
+            let c = if m > 0.0 { 1.0 / m } else { 1.0 };
+            *cs = c;
             for v in col.iter_mut() {
-                *v *= cs;
+                *v *= c;
             }
         }
         for (k, p) in self.perm.iter_mut().enumerate() {
@@ -95,10 +91,10 @@ impl Lu {
         for k in 0..n {
             // Pivot: the largest entry of column k at or below the diagonal.
             let (mut piv, mut best) = (k, a[k * n + k].abs());
-            for i in k + 1..n {
-                let v = a[k * n + i].abs();
+            for (i, v) in a[k * n + k + 1..(k + 1) * n].iter().enumerate() {
+                let v = v.abs();
                 if v > best {
-                    piv = i;
+                    piv = k + 1 + i;
                     best = v;
                 }
             }
@@ -109,8 +105,8 @@ impl Lu {
             pmin = pmin.min(best);
             pmax = pmax.max(best);
             if piv != k {
-                for j in 0..n {
-                    a.swap(j * n + k, j * n + piv);
+                for col in a.chunks_exact_mut(n) {
+                    col.swap(k, piv);
                 }
                 self.perm.swap(k, piv);
             }
