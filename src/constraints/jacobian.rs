@@ -86,22 +86,31 @@ impl Jacobian {
 
     /// Writes J (m × n) densely into `out`.
     pub fn to_dense(&self, out: &mut DMatrix<f64>) {
+        assert_eq!(out.shape(), (self.nrows(), self.ncols), "J's shape");
         out.fill(0.0);
+        // Column-major: entry (r, c) at c·m + r.
+        let m = out.nrows();
+        let a = out.as_mut_slice();
         for r in 0..self.nrows() {
             let (cols, vals) = self.row(r);
             for (&c, v) in cols.iter().zip(vals) {
-                out[(r, c)] += v;
+                a[c * m + r] += v;
             }
         }
     }
 
     /// Writes Jᵀ (n × m) densely into `out`.
     pub fn to_dense_transpose(&self, out: &mut DMatrix<f64>) {
+        assert_eq!(out.shape(), (self.ncols, self.nrows()), "Jᵀ's shape");
         out.fill(0.0);
+        // Column-major: entry (c, r) at r·n + c, so that row r of J fills column r contiguously.
+        let n = out.nrows();
+        let a = out.as_mut_slice();
         for r in 0..self.nrows() {
             let (cols, vals) = self.row(r);
+            let col = &mut a[r * n..(r + 1) * n];
             for (&c, v) in cols.iter().zip(vals) {
-                out[(c, r)] += v;
+                col[c] += v;
             }
         }
     }

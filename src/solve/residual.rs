@@ -4,19 +4,6 @@ use super::{Problem, Workspace};
 use crate::constraints::Jacobian;
 use nalgebra::DVector;
 
-/// R(λ) = φ_qᵀλ − b − Σ dₖ fₖ(λ) into `ws.r`; the magnitudes fₖ into `ws.f`.
-pub fn residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) {
-    ws.r.copy_from(&p.b);
-    p.jac
-        .mul_transpose(1.0, lambda.as_slice(), -1.0, ws.r.as_mut_slice());
-    super::magnitudes(p, lambda, &mut ws.f);
-    for (t, f) in p.terms.iter().zip(&ws.f) {
-        for &(i, d) in &t.geometry.dir {
-            ws.r[i] -= f * d;
-        }
-    }
-}
-
 /// scaleᵢ += Σⱼ |Jⱼᵢ λⱼ|.
 fn add_terms(jac: &Jacobian, lambda: &[f64], scale: &mut [f64]) {
     for (r, l) in lambda.iter().enumerate().take(jac.nrows()) {
@@ -27,17 +14,30 @@ fn add_terms(jac: &Jacobian, lambda: &[f64], scale: &mut [f64]) {
     }
 }
 
+/// R(λ) = φ_qᵀλ − b − Σ dₖ fₖ(λ) into `ws.r` (the magnitudes fₖ into `ws.f`), and
 /// max|Rᵢ| over the size of the terms in row i, taken separately over force rows and moment rows
 /// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|),
 /// with J = φ_q and λ expanded from μ when the problem is reduced ([`super::Problem::unreduced`]).
 pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) -> f64 {
-    residual(p, lambda, ws);
-    for (s, b) in ws.scale.iter_mut().zip(p.b.iter()) {
+    // R = φ_qᵀλ − b − Σ dₖfₖ and its scale, in one pass over φ_q's entries when not reduced.
+    for ((r, s), b) in ws.r.iter_mut().zip(ws.scale.iter_mut()).zip(p.b.iter()) {
+        *r = -b;
         *s = b.abs();
     }
     match p.unreduced {
-        None => add_terms(p.jac, lambda.as_slice(), &mut ws.scale),
+        None => {
+            for (row, l) in lambda.iter().enumerate().take(p.jac.nrows()) {
+                let (cols, vals) = p.jac.row(row);
+                for (&c, v) in cols.iter().zip(vals) {
+                    let t = v * l;
+                    ws.r[c] += t;
+                    ws.scale[c] += t.abs();
+                }
+            }
+        }
         Some(u) => {
+            p.jac
+                .mul_transpose(1.0, lambda.as_slice(), 1.0, ws.r.as_mut_slice());
             if ws.expanded.len() != u.q.nrows() {
                 ws.expanded = DVector::zeros(u.q.nrows());
             }
@@ -45,8 +45,10 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
             add_terms(u.jac, ws.expanded.as_slice(), &mut ws.scale);
         }
     }
+    super::magnitudes(p, lambda, &mut ws.f);
     for (t, f) in p.terms.iter().zip(&ws.f) {
         for &(i, d) in &t.geometry.dir {
+            ws.r[i] -= f * d;
             ws.scale[i] += (d * f).abs();
         }
     }
