@@ -139,3 +139,16 @@ fn sparse_engine_torque_is_the_sum_of_phase_shifted_cylinders() {
         );
     }
 }
+
+/// A warm start on the wrong side of a kink of a friction law (a load near zero) can hold Newton's
+/// line search without progress; with 2400 friction terms some sample always has one. The
+/// iteration gives such a start up at once and restarts from the frictionless solution (before,
+/// these samples spent 50 iterations first): no sample of the 600-loop chain takes more than 4.
+#[test]
+fn large_chain_warm_start_does_not_stall() {
+    let g = four_bar_chain(600, 0.1);
+    let r = report(&g);
+    let worst = r.steps.iter().map(|s| s.iterations).max().unwrap();
+    assert!(worst <= 4, "a sample took {worst} iterations");
+    assert!(r.summary.total_iterations > 0, "friction iterates");
+}

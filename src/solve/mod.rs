@@ -276,7 +276,7 @@ pub fn solve(
             let mut spent = 0;
             ws.prepare(p, jlu);
             if warm_start {
-                match newton::iterate(p, criterion, jlu, ws, lambda) {
+                match newton::iterate_from_guess(p, criterion, jlu, ws, lambda) {
                     Ok(s) => return Ok(s),
                     // A poor extrapolation (e.g. across a velocity reversal): start afresh, and
                     // count what the failed attempt cost.

@@ -13,12 +13,39 @@ use nalgebra::DVector;
 
 const MAX_ITERATIONS: usize = 50;
 
+/// Newton from `lambda` to the criterion; on a stall (the line search finds no decrease) it goes
+/// on with the shortest step, which gets it past most kinks of the law.
 pub fn iterate(
     p: &Problem,
     criterion: Criterion,
     jlu: &mut Factorization,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
+) -> Result<Solution, Failure> {
+    iterate_with(p, criterion, jlu, ws, lambda, false)
+}
+
+/// [`iterate`] from a guess (the warm start) that gives up at the first stall, with
+/// [`Failure::NoConvergence`] and the iterations spent: a guess on the wrong side of a kink of the
+/// law (a load near zero, the switch of a two-end contact) can hold the iteration there, where the
+/// frictionless start is not.
+pub fn iterate_from_guess(
+    p: &Problem,
+    criterion: Criterion,
+    jlu: &mut Factorization,
+    ws: &mut Workspace,
+    lambda: &mut DVector<f64>,
+) -> Result<Solution, Failure> {
+    iterate_with(p, criterion, jlu, ws, lambda, true)
+}
+
+fn iterate_with(
+    p: &Problem,
+    criterion: Criterion,
+    jlu: &mut Factorization,
+    ws: &mut Workspace,
+    lambda: &mut DVector<f64>,
+    give_up_on_stall: bool,
 ) -> Result<Solution, Failure> {
     let mut res = relative_residual(p, lambda, ws);
     if let Criterion::Relative(tol) = criterion {
@@ -50,6 +77,12 @@ pub fn iterate(
             lambda.axpy(-alpha, &ws.step, 1.0);
             let new_res = relative_residual(p, lambda, ws);
             if new_res < res || alpha < 1e-3 {
+                if new_res >= res && give_up_on_stall {
+                    return Err(Failure::NoConvergence {
+                        iterations: it,
+                        residual: new_res,
+                    });
+                }
                 res = new_res;
                 break;
             }
