@@ -12,6 +12,9 @@ use crate::linalg::Factorization;
 use nalgebra::DVector;
 
 const MAX_ITERATIONS: usize = 50;
+/// Relative residual below which a line search without decrease is rounding, not a stall (the
+/// paper's absolute criterion iterates on past it to see a small step).
+const STALL_FLOOR: f64 = 1e-12;
 
 /// Newton from `lambda` to the criterion; on a stall (the line search finds no decrease) it goes
 /// on with the shortest step, which gets it past most kinks of the law.
@@ -77,7 +80,7 @@ fn iterate_with(
             lambda.axpy(-alpha, &ws.step, 1.0);
             let new_res = relative_residual(p, lambda, ws);
             if new_res < res || alpha < 1e-3 {
-                if new_res >= res && give_up_on_stall {
+                if new_res >= res && res > STALL_FLOOR && give_up_on_stall {
                     return Err(Failure::NoConvergence {
                         iterations: it,
                         residual: new_res,
