@@ -385,6 +385,8 @@ impl<'s> Analysis<'s> {
         // geometry goes into it: the friction law is first evaluated at this sample by the iteration.
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
         let mut lambda = std::mem::replace(&mut self.scratch.lambda, DVector::zeros(0));
+        // (Sized here: a failed sample leaves the buffer empty.)
+        zeros(&mut lambda, problem.b.len());
         lambda.copy_from(&problem.b);
         if warm {
             self.history
@@ -473,6 +475,7 @@ impl<'s> Analysis<'s> {
         // Without any friction: the loads alone (differs from the warm start's λ by the damping and
         // constant friction of `<dynamics>`).
         let mut pure = std::mem::replace(&mut self.scratch.pure, DVector::zeros(0));
+        zeros(&mut pure, b_frictionless.len());
         pure.copy_from(&b_frictionless);
         self.kin.lu.solve_transpose(&mut pure);
         out.frictionless_efforts.clear();

@@ -67,3 +67,25 @@ fn slider_crank_samples_allocate_nothing() {
         );
     }
 }
+
+/// A sample that fails in the friction solve (self-locking, μ = 4) leaves the workspace's buffers
+/// as they were: the samples after it are solved (`run_skipping`), without a panic.
+#[test]
+fn samples_after_a_failed_friction_solve_are_solved() {
+    let mut mech = tribo::urdf::read_urdf(Path::new("robots/slider_crank.urdf")).unwrap();
+    for j in &mut mech.joints {
+        if let Some(f) = &mut j.friction {
+            f.mu = 4.0;
+        }
+    }
+    let scenario =
+        tribo::scenario::read::read_scenario(Path::new("robots/slider_crank.json")).unwrap();
+    let scene = Scene::new(mech, &scenario, ModelChoice::Auto).unwrap();
+    let (report, failures) = Analysis::new(&scene)
+        .run_skipping(&Options::default())
+        .unwrap();
+    assert!(!failures.is_empty(), "μ = 4 self-locks somewhere");
+    assert_eq!(report.steps.len() + failures.len(), 72);
+    let solved_after_failure = report.steps.windows(2).any(|w| w[1].index > w[0].index + 1);
+    assert!(solved_after_failure, "samples after a failure are solved");
+}
