@@ -1,7 +1,8 @@
 //! The hot loop allocates nothing per sample (issue 4, item 5): a counting global allocator around
 //! `Analysis::sample_into` on the shipped slider-crank with friction in every joint. The first
 //! samples size the buffers; samples that are flagged or have a joint at rest (their messages and
-//! the friction range at a reversal) may allocate, all others must not.
+//! the friction range at a reversal) may allocate, all others must not. The reused buffers also
+//! survive a failed sample.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
