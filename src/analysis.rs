@@ -12,7 +12,7 @@ use crate::model::JointKind;
 use crate::report::{Dynamics, JointResult, LinkState, Report, Step, Summary};
 use crate::scenario::TableAxis;
 use crate::scene::{AppliedLoad, ForceKind, Scene, Warning};
-use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem};
+use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem, MAX_LOAD};
 use nalgebra::DVector;
 use std::time::Instant;
 
@@ -38,7 +38,7 @@ impl Default for Options {
 }
 
 /// Samples used by the warm-start extrapolation (a polynomial of degree HISTORY − 1).
-const HISTORY: usize = 3;
+const HISTORY: usize = 4;
 /// Relative speed below which a joint counts as at rest (sign(0) = 0).
 const ZERO_SPEED: f64 = 1e-10;
 /// Largest change of a driven angle (rad) taken in one assembly step; longer moves are split.
@@ -90,6 +90,68 @@ struct Equations {
     resting: Vec<FrictionTerm>,
     relative_velocity: Vec<f64>,
     signs: Vec<f64>,
+    /// Scratch for one joint's friction geometry.
+    unit: FrictionGeometry,
+    /// Terms not used by this sample, kept with their storage for the next.
+    spare_terms: Vec<FrictionTerm>,
+}
+
+impl Equations {
+    fn empty() -> Self {
+        Self {
+            b: DVector::zeros(0),
+            b_frictionless: DVector::zeros(0),
+            terms: Vec::new(),
+            resting: Vec::new(),
+            relative_velocity: Vec::new(),
+            signs: Vec::new(),
+            unit: FrictionGeometry::default(),
+            spare_terms: Vec::new(),
+        }
+    }
+}
+
+/// Buffers of the hot loop, reused from one sample to the next so that a sample allocates nothing
+/// once the first has sized them (issue 4, item 5).
+struct Scratch {
+    /// The equations' buffers between samples.
+    equations: Equations,
+    /// The state before the sample, restored when it fails.
+    saved: (DVector<f64>, DVector<f64>, DVector<f64>),
+    /// Drive positions the assembly starts from.
+    from: Vec<f64>,
+    /// The configuration before the position prediction, restored when its correction fails.
+    start: DVector<f64>,
+    /// The multipliers (μ when the constraints are redundant).
+    lambda: DVector<f64>,
+    /// The frictionless multipliers.
+    pure: DVector<f64>,
+}
+
+/// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
+/// `clone_from` allocates anew).
+fn zeros(v: &mut DVector<f64>, n: usize) {
+    if v.len() == n {
+        v.fill(0.0);
+    } else {
+        *v = DVector::zeros(n);
+    }
+}
+
+impl SampleResult {
+    /// A result to pass to [`Analysis::sample_into`], which sizes it.
+    pub fn empty() -> Self {
+        Self {
+            lambda: DVector::zeros(0),
+            iterations: 0,
+            residual: 0.0,
+            flags: Vec::new(),
+            friction: Vec::new(),
+            relative_velocity: Vec::new(),
+            frictionless_efforts: Vec::new(),
+            friction_range: Vec::new(),
+        }
+    }
 }
 
 /// Per-scene workspace.
@@ -104,14 +166,15 @@ pub struct Analysis<'s> {
     /// Kinematic state of the last sample solved: positions, velocities, accelerations, φ_q.
     pub kin: Kinematics,
     solver: solve::Workspace,
-    /// (time, friction part of λ) of the last samples.
-    history: Vec<(f64, DVector<f64>)>,
+    /// The friction loads of the last samples, for the warm start.
+    history: LoadHistory,
     /// The last sample solved, whose state `kin` holds (None before the first).
     last_solved: Option<usize>,
     targets: DriveTargets,
     moment_rows: Vec<bool>,
     /// The method of the last sample solved (for messages).
     method: Method,
+    scratch: Scratch,
 }
 
 impl<'s> Analysis<'s> {
@@ -123,13 +186,25 @@ impl<'s> Analysis<'s> {
             scene,
             kin: Kinematics::new(model),
             solver: solve::Workspace::new(model.nv()),
-            history: Vec::new(),
+            history: LoadHistory::new(scene.mechanism.joints.len()),
             last_solved: None,
             targets: DriveTargets::default(),
             moment_rows: (0..model.nv())
                 .map(|i| model.velocity_is_angular(i))
                 .collect(),
             method: Method::Newton,
+            scratch: Scratch {
+                equations: Equations::empty(),
+                saved: (
+                    DVector::zeros(model.nq()),
+                    DVector::zeros(model.nv()),
+                    DVector::zeros(model.nv()),
+                ),
+                from: Vec::new(),
+                start: DVector::zeros(model.nq()),
+                lambda: DVector::zeros(model.nv()),
+                pure: DVector::zeros(model.nv()),
+            },
         }
     }
 
@@ -179,31 +254,33 @@ impl<'s> Analysis<'s> {
     /// the drive coordinates.
     fn position(&mut self, k: usize) -> Result<()> {
         let model = self.model();
-        let from: Vec<f64> = if let Some(last) = self.last_solved {
+        let mut from = std::mem::take(&mut self.scratch.from);
+        if let Some(last) = self.last_solved {
             // From the last sample that was solved (the previous one, unless it was skipped).
-            let from = &self.scene.schedule.samples[last].position;
-            let to = &self.scene.schedule.samples[k].position;
+            let samples = &self.scene.schedule.samples;
             // A move longer than one assembly step goes straight to the continuation: over a long
             // move the prediction is poor and a converged Newton proves nothing about the branch.
-            if self.span(from, to) <= 1.0 {
-                let dt =
-                    self.scene.schedule.samples[k].time - self.scene.schedule.samples[last].time;
-                let start = self.kin.q.clone();
+            if self.span(&samples[last].position, &samples[k].position) <= 1.0 {
+                let dt = samples[k].time - samples[last].time;
+                self.scratch.start.copy_from(&self.kin.q);
                 let moved = self.kin.predict(model, dt);
                 self.set_targets(k);
                 match self.kin.solve_position(model, &self.targets) {
                     Ok(_) if self.kin.correction <= BRANCH_JUMP * moved + ASSEMBLY_FLOOR => {
-                        return Ok(())
+                        self.scratch.from = from;
+                        return Ok(());
                     }
-                    _ => self.kin.q = start,
+                    _ => self.kin.q.copy_from(&self.scratch.start),
                 }
             }
-            from.clone()
+            // The continuation's steps are not samples: the next prediction starts afresh.
+            self.kin.forget_predictor();
+            from.clone_from(&samples[last].position);
         } else {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
             let q0 = model.q0();
             let zero = vec![0.0; model.nv()];
-            model
+            from = model
                 .drivers()
                 .iter()
                 .map(|d| {
@@ -212,8 +289,8 @@ impl<'s> Analysis<'s> {
                         .expect("driven joints have a coordinate")
                         .0
                 })
-                .collect()
-        };
+                .collect();
+        }
         let first = self.last_solved.is_none();
         let reference = DriveTargets {
             position: from.clone(),
@@ -232,6 +309,7 @@ impl<'s> Analysis<'s> {
         self.kin
             .solve_position(model, &self.targets)
             .map_err(|f| self.no_assembly(k, f, false))?;
+        self.scratch.from = from;
         Ok(())
     }
 
@@ -345,31 +423,45 @@ impl<'s> Analysis<'s> {
     /// Solves sample `k`. After a failure the workspace returns to the last solved sample, so that
     /// [`Self::run_skipping`] can go on with the next one.
     pub fn sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
-        let saved = (
-            self.kin.q.clone(),
-            self.kin.v.clone(),
-            self.kin.vdot.clone(),
-        );
-        match self.solve_sample(k, opts) {
-            Ok(r) => {
+        let mut out = SampleResult::empty();
+        self.sample_into(k, opts, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::sample`] into `out`, reusing its storage: the loop that solves sample after sample
+    /// with one result allocates nothing per sample (unless a sample is flagged or has a joint at
+    /// rest). On failure `out` holds no meaningful values.
+    pub fn sample_into(&mut self, k: usize, opts: &Options, out: &mut SampleResult) -> Result<()> {
+        let (q, v, vdot) = &mut self.scratch.saved;
+        q.copy_from(&self.kin.q);
+        v.copy_from(&self.kin.v);
+        vdot.copy_from(&self.kin.vdot);
+        match self.solve_sample(k, opts, out) {
+            Ok(()) => {
                 self.last_solved = Some(k);
-                Ok(r)
+                Ok(())
             }
             Err(e) => {
-                (self.kin.q, self.kin.v, self.kin.vdot) = saved;
+                let (q, v, vdot) = &self.scratch.saved;
+                self.kin.q.copy_from(q);
+                self.kin.v.copy_from(v);
+                self.kin.vdot.copy_from(vdot);
                 self.history.clear();
                 Err(e)
             }
         }
     }
 
-    fn solve_sample(&mut self, k: usize, opts: &Options) -> Result<SampleResult> {
+    fn solve_sample(&mut self, k: usize, opts: &Options, out: &mut SampleResult) -> Result<()> {
         let model = self.model();
         self.method = opts.method;
         self.position(k)?;
         self.kin.solve_rates(model, &self.targets);
         let time = self.scene.schedule.samples[k].time;
-        let mut flags = Vec::new();
+        let mut flags = std::mem::take(&mut out.flags);
+        flags.clear();
+        let mut spare = std::mem::replace(&mut self.scratch.equations, Equations::empty());
+        spare.relative_velocity = std::mem::take(&mut out.relative_velocity);
         let Equations {
             b,
             b_frictionless,
@@ -377,7 +469,9 @@ impl<'s> Analysis<'s> {
             resting,
             relative_velocity,
             signs,
-        } = self.equations(k, &mut flags);
+            unit,
+            spare_terms,
+        } = self.equations(k, &mut flags, spare);
         // With redundant constraints the unknowns are μ with λ = Qμ (see `kinematics::Reduction`).
         let jac = match &self.kin.reduction {
             None => &self.kin.eval.jac,
@@ -388,16 +482,25 @@ impl<'s> Analysis<'s> {
             b,
             terms,
             moment_rows: &self.moment_rows,
+            unreduced: self.kin.reduction.as_ref().map(|red| solve::Unreduced {
+                jac: &self.kin.eval.jac,
+                q: &red.q,
+            }),
         };
-        // Warm start: this sample's frictionless multipliers (one solve with the LU of φ_q that the
-        // kinematics left) plus the friction part extrapolated from the previous samples.
-        let mut frictionless = problem.b.clone();
-        self.kin.lu.solve_transpose(&mut frictionless);
-        let mut lambda = frictionless.clone();
-        if let Some(delta) = extrapolate(&self.history, time) {
-            lambda += delta;
-        }
+        // Warm start (Newton): the solution of φ_qᵀλ = b + Σ dₖ f̂ₖ, one solve with the LU of φ_q that
+        // the kinematics left, as the frictionless start is, with the friction magnitudes f̂ₖ of the
+        // joints' loads extrapolated from the previous samples. Nothing of this sample but b and the
+        // geometry goes into it: the friction law is first evaluated at this sample by the iteration.
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
+        let mut lambda = std::mem::replace(&mut self.scratch.lambda, DVector::zeros(0));
+        // (Sized here: a failed sample leaves the buffer empty.)
+        zeros(&mut lambda, problem.b.len());
+        lambda.copy_from(&problem.b);
+        if warm {
+            self.history
+                .add_predicted_friction(&problem.terms, time, &mut lambda);
+        }
+        self.kin.lu.solve_transpose(&mut lambda);
         // A fully driven tree takes its O(n) pass without iteration (`solve::tree`).
         let solution =
             match solve::tree::solve(&problem, &mut self.kin.lu, &mut self.solver, &mut lambda) {
@@ -426,17 +529,20 @@ impl<'s> Analysis<'s> {
                     _ => 0,
                 };
                 self.method = Method::Newton;
-                // Newton as `--method newton` runs it: from the extrapolation of the previous
-                // samples' friction, then (inside `solve`) afresh from the frictionless solution.
-                lambda.copy_from(&frictionless);
-                if let Some(delta) = extrapolate(&self.history, time) {
-                    lambda += delta;
+                // Newton as `--method newton` runs it: from the warm start above, then (inside
+                // `solve`) afresh from the frictionless solution.
+                let warm = !self.history.is_empty();
+                lambda.copy_from(&problem.b);
+                if warm {
+                    self.history
+                        .add_predicted_friction(&problem.terms, time, &mut lambda);
                 }
+                self.kin.lu.solve_transpose(&mut lambda);
                 let newton = solve::solve(
                     &problem,
                     Method::Newton,
                     opts.criterion,
-                    !self.history.is_empty(),
+                    warm,
                     &mut self.kin.lu,
                     &mut self.solver,
                     &mut lambda,
@@ -489,7 +595,9 @@ impl<'s> Analysis<'s> {
             });
         }
         // Friction per joint, from the converged multipliers.
-        let mut friction = vec![0.0; self.scene.mechanism.joints.len()];
+        let mut friction = std::mem::take(&mut out.friction);
+        friction.clear();
+        friction.resize(self.scene.mechanism.joints.len(), 0.0);
         for (j, f) in self.scene.friction.iter().enumerate() {
             friction[j] = signs[j] * f.constant - f.damping * relative_velocity[j];
         }
@@ -499,7 +607,9 @@ impl<'s> Analysis<'s> {
         }
         // At a reversal (sign(0) = 0) Coulomb's law allows any friction up to its magnitude: the
         // range is bounded by the solutions with the friction of that joint fully on either side.
-        let mut friction_range = vec![None; self.scene.mechanism.joints.len()];
+        let mut friction_range = std::mem::take(&mut out.friction_range);
+        friction_range.clear();
+        friction_range.resize(self.scene.mechanism.joints.len(), None);
         for rest in &resting {
             let mut bounds = Vec::new();
             for side in [1.0, -1.0] {
@@ -528,29 +638,48 @@ impl<'s> Analysis<'s> {
                 friction_range[rest.joint] = Some([a.min(b), a.max(b)]);
             }
         }
-        self.history.push((time, &lambda - &frictionless));
-        if self.history.len() > HISTORY {
-            self.history.remove(0);
-        }
+        self.history.record(&problem.terms, time, &lambda);
         // Without any friction: the loads alone (differs from the warm start's λ by the damping and
         // constant friction of `<dynamics>`).
-        let mut pure = b_frictionless;
+        let mut pure = std::mem::replace(&mut self.scratch.pure, DVector::zeros(0));
+        zeros(&mut pure, b_frictionless.len());
+        pure.copy_from(&b_frictionless);
         self.kin.lu.solve_transpose(&mut pure);
-        let (lambda, pure) = match &self.kin.reduction {
-            None => (lambda, pure),
-            Some(red) => (red.expand(&lambda), red.expand(&pure)),
+        out.frictionless_efforts.clear();
+        match &self.kin.reduction {
+            None => {
+                zeros(&mut out.lambda, lambda.len());
+                out.lambda.copy_from(&lambda);
+                out.frictionless_efforts
+                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+            }
+            Some(red) => {
+                out.lambda = red.expand(&lambda);
+                let pure = red.expand(&pure);
+                out.frictionless_efforts
+                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+            }
+        }
+        out.iterations = solution.iterations;
+        out.residual = solution.residual;
+        out.flags = flags;
+        out.friction = friction;
+        out.relative_velocity = relative_velocity;
+        out.friction_range = friction_range;
+        // The buffers back for the next sample.
+        self.scratch.lambda = lambda;
+        self.scratch.pure = pure;
+        self.scratch.equations = Equations {
+            b: problem.b,
+            b_frictionless,
+            terms: problem.terms,
+            resting: Vec::new(),
+            relative_velocity: Vec::new(),
+            signs,
+            unit,
+            spare_terms,
         };
-        let frictionless_efforts = model.drivers().iter().map(|d| -pure[d.row]).collect();
-        Ok(SampleResult {
-            lambda,
-            iterations: solution.iterations,
-            residual: solution.residual,
-            flags,
-            friction,
-            relative_velocity,
-            frictionless_efforts,
-            friction_range,
-        })
+        Ok(())
     }
 
     fn no_solution(&self, k: usize, f: Failure) -> Error {
@@ -593,7 +722,7 @@ impl<'s> Analysis<'s> {
     /// The equations of the current sample: b, and one term per joint with load-dependent
     /// friction. Also every joint's relative velocity and friction sign.
     #[allow(clippy::type_complexity)]
-    fn equations(&self, k: usize, flags: &mut Vec<String>) -> Equations {
+    fn equations(&self, k: usize, flags: &mut Vec<String>, spare: Equations) -> Equations {
         let scene = self.scene;
         let model = self.model();
         let (q, v, vdot) = (
@@ -602,7 +731,17 @@ impl<'s> Analysis<'s> {
             self.kin.vdot.as_slice(),
         );
         let nv = model.nv();
-        let mut b = DVector::zeros(nv);
+        let Equations {
+            mut b,
+            mut b_frictionless,
+            mut terms,
+            relative_velocity: mut rel,
+            mut signs,
+            mut unit,
+            mut spare_terms,
+            ..
+        } = spare;
+        zeros(&mut b, nv);
         model.inertia_and_gravity(q, v, vdot, &scene.gravity, b.as_mut_slice());
         let sample = &scene.schedule.samples[k];
         for load in &scene.loads {
@@ -652,12 +791,17 @@ impl<'s> Analysis<'s> {
                 }
             }
         }
-        let b_frictionless = b.clone();
+        zeros(&mut b_frictionless, nv);
+        b_frictionless.copy_from(&b);
         let (omega_scale, v_scale) = velocity_scales(model, q, v);
-        let (mut terms, mut resting) = (Vec::new(), Vec::new());
+        let mut resting = Vec::new();
         let nj = scene.mechanism.joints.len();
-        let (mut rel, mut signs) = (vec![0.0; nj], vec![0.0; nj]);
-        let mut unit = FrictionGeometry::default();
+        for x in [&mut rel, &mut signs] {
+            x.clear();
+            x.resize(nj, 0.0);
+        }
+        // Terms are written over the last sample's (keeping their storage), `used` of them.
+        let mut used = 0;
         for (j, f) in scene.friction.iter().enumerate() {
             let Some((_, rate)) = model.joint_coordinate(j, q, v) else {
                 continue;
@@ -693,32 +837,42 @@ impl<'s> Analysis<'s> {
                 b[i] += constant * d;
             }
             if let Some(law) = f.law {
-                let mut geometry = unit.clone();
-                for e in &mut geometry.dir {
-                    e.1 *= s;
-                }
-                let term = FrictionTerm {
-                    joint: j,
-                    geometry,
-                    law,
-                    constant: f.constant,
-                };
                 if s != 0.0 {
-                    terms.push(term);
+                    if used == terms.len() {
+                        terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
+                            joint: j,
+                            geometry: FrictionGeometry::default(),
+                            law,
+                            constant: f.constant,
+                        }));
+                    }
+                    let term = &mut terms[used];
+                    used += 1;
+                    (term.joint, term.law, term.constant) = (j, law, f.constant);
+                    term.geometry.dir.clone_from(&unit.dir);
+                    term.geometry.load.clone_from(&unit.load);
+                    for e in &mut term.geometry.dir {
+                        e.1 *= s;
+                    }
                 } else if at_rest {
                     resting.push(FrictionTerm {
+                        joint: j,
                         geometry: unit.clone(),
-                        ..term
+                        law,
+                        constant: f.constant,
                     });
                 }
             }
         }
+        spare_terms.extend(terms.drain(used..));
         Equations {
             b,
             b_frictionless,
             terms,
             resting,
             relative_velocity: rel,
+            unit,
+            spare_terms,
             signs,
         }
     }
@@ -750,12 +904,13 @@ impl<'s> Analysis<'s> {
         let mut steps = Vec::with_capacity(n);
         let (mut total, mut solve_seconds) = (0, 0.0);
         let (mut failures, mut warnings) = (Vec::new(), self.scene.warnings.clone());
+        let mut r = SampleResult::empty();
         for k in 0..n {
             let started = Instant::now();
-            let result = self.sample(k, opts);
+            let result = self.sample_into(k, opts, &mut r);
             solve_seconds += started.elapsed().as_secs_f64();
             match result {
-                Ok(r) => {
+                Ok(()) => {
                     total += r.iterations;
                     steps.push(self.step(k, &r, opts));
                 }
@@ -864,33 +1019,98 @@ impl<'s> Analysis<'s> {
 /// Largest link angular speed, and largest point speed (centre of mass speed plus angular speed
 /// times the length scale): the scales against which a relative velocity counts as zero.
 fn velocity_scales(model: &dyn Model, q: &[f64], v: &[f64]) -> (f64, f64) {
-    let zero = vec![0.0; v.len()];
-    let motions = model.link_motions(q, v, &zero);
-    let omega = motions
-        .iter()
-        .fold(0.0f64, |m, (_, s)| m.max(s.angular_velocity.norm()));
-    let speed = motions
-        .iter()
-        .fold(0.0f64, |m, (_, s)| m.max(s.velocity.norm()));
+    let (omega, speed) = model.speed_scales(q, v);
     (omega, speed + omega * model.length_scale())
 }
 
-/// Polynomial extrapolation of the last samples' friction part of λ to `time`.
-fn extrapolate(h: &[(f64, DVector<f64>)], time: f64) -> Option<DVector<f64>> {
-    let last = h.last()?;
-    let mut out = DVector::zeros(last.1.len());
-    for (i, (ti, li)) in h.iter().enumerate() {
-        let mut w = 1.0;
-        for (j, (tj, _)) in h.iter().enumerate() {
-            if i != j {
-                let d = ti - tj;
-                if d == 0.0 {
-                    return Some(last.1.clone());
+/// The load vectors yₖ = Lₖλ of the joints with load-dependent friction over the last [`HISTORY`]
+/// samples, in a ring allocated once: the warm start extrapolates the loads (smooth, signed) rather
+/// than the magnitudes (a guide's |N| has a kink where N changes sign) or λ (whose friction part
+/// also moves with the geometry, which the start takes exactly from this sample's φ_q and dₖ).
+#[derive(Debug, Clone)]
+struct LoadHistory {
+    /// Sample time of each slot.
+    time: [f64; HISTORY],
+    /// Per slot and joint: the load vector, when the joint had a friction term.
+    load: Vec<[Option<[f64; MAX_LOAD]>; HISTORY]>,
+    /// Slots filled (at most HISTORY); the newest is `newest`.
+    len: usize,
+    newest: usize,
+}
+
+impl LoadHistory {
+    fn new(joints: usize) -> Self {
+        Self {
+            time: [0.0; HISTORY],
+            load: vec![[None; HISTORY]; joints],
+            len: 0,
+            newest: 0,
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Slot of the `age`-th newest sample (0 the newest).
+    fn slot(&self, age: usize) -> usize {
+        (self.newest + HISTORY - age) % HISTORY
+    }
+
+    /// Records the converged loads of this sample's terms.
+    fn record(&mut self, terms: &[FrictionTerm], time: f64, lambda: &DVector<f64>) {
+        self.newest = (self.newest + 1) % HISTORY;
+        self.len = (self.len + 1).min(HISTORY);
+        let slot = self.newest;
+        self.time[slot] = time;
+        for l in &mut self.load {
+            l[slot] = None;
+        }
+        for t in terms {
+            let mut y = [0.0; MAX_LOAD];
+            t.load(lambda.as_slice(), &mut y);
+            self.load[t.joint][slot] = Some(y);
+        }
+    }
+
+    /// Adds Σ dₖ f̂ₖ to `rhs`: f̂ₖ = hₖ(ŷₖ) + cₖ with ŷₖ the polynomial extrapolation to `time` of the
+    /// joint's loads over the newest consecutive samples that had them (none: f̂ₖ = 0, the
+    /// frictionless start for that term).
+    fn add_predicted_friction(&self, terms: &[FrictionTerm], time: f64, rhs: &mut DVector<f64>) {
+        for t in terms {
+            let loads = &self.load[t.joint];
+            let n = (0..self.len)
+                .take_while(|&age| loads[self.slot(age)].is_some())
+                .count();
+            if n == 0 {
+                continue;
+            }
+            let dim = t.law.load_dim();
+            let mut y = [0.0; MAX_LOAD];
+            for i in 0..n {
+                let si = self.slot(i);
+                // Lagrange weight of node i at `time`.
+                let mut w = 1.0;
+                for j in (0..n).filter(|&j| j != i) {
+                    let tj = self.time[self.slot(j)];
+                    w *= (time - tj) / (self.time[si] - tj);
                 }
-                w *= (time - tj) / d;
+                let yi = loads[si].as_ref().expect("counted above");
+                for (a, b) in y[..dim].iter_mut().zip(yi) {
+                    *a += w * b;
+                }
+            }
+            if !y.iter().all(|v| v.is_finite()) {
+                continue;
+            }
+            let f = t.law.value(&y[..dim]) + t.constant;
+            for &(i, d) in &t.geometry.dir {
+                rhs[i] += f * d;
             }
         }
-        out.axpy(w, li, 1.0);
     }
-    Some(out)
 }

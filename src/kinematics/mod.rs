@@ -76,6 +76,10 @@ pub struct Kinematics {
     /// largest components, angles in rad and lengths over the length scale. Compared with the
     /// predicted move it tells a corrected prediction from a jump to another assembly branch.
     pub correction: f64,
+    /// The accelerations of the sample before the last, and the time step between the two (0
+    /// until there are two), for the third-order term of [`Self::predict`].
+    vdot_before: DVector<f64>,
+    dt_before: f64,
 }
 
 /// Why the position problem has no solution near the guess.
@@ -125,6 +129,8 @@ impl Kinematics {
             zero: DVector::zeros(nv),
             length_scale: model.length_scale(),
             correction: 0.0,
+            vdot_before: DVector::zeros(nv),
+            dt_before: 0.0,
         }
     }
 
@@ -296,13 +302,28 @@ impl Kinematics {
         self.vdot.copy_from(&self.dq);
     }
 
-    /// Taylor prediction of the next configuration, `dt` later. Returns the size of the predicted
-    /// move, measured as [`Self::correction`] is.
+    /// Taylor prediction of the next configuration, `dt` later: to third order, the jerk from the
+    /// last two samples' accelerations, so that the position Newton usually converges in one step.
+    /// Returns the size of the predicted move, measured as [`Self::correction`] is.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
-        let mut dv = self.v.clone();
-        dv.axpy(0.5 * dt, &self.vdot, 1.0);
-        model.integrate(self.q.as_mut_slice(), dv.as_slice(), dt);
-        self.scaled_norm(model, &dv) * dt.abs()
+        self.dq.copy_from(&self.v);
+        self.dq.axpy(0.5 * dt, &self.vdot, 1.0);
+        if self.dt_before > 0.0 {
+            // + dt²/6 · (v̇ − v̇_before)/dt_before
+            let c = dt * dt / (6.0 * self.dt_before);
+            self.dq.axpy(c, &self.vdot, 1.0);
+            self.dq.axpy(-c, &self.vdot_before, 1.0);
+        }
+        model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), dt);
+        self.vdot_before.copy_from(&self.vdot);
+        self.dt_before = dt;
+        self.scaled_norm(model, &self.dq) * dt.abs()
+    }
+
+    /// Drops the acceleration history of [`Self::predict`]'s third-order term: the next prediction
+    /// is second order (after a move that was not one sample step, e.g. a continuation).
+    pub fn forget_predictor(&mut self) {
+        self.dt_before = 0.0;
     }
 
     /// Largest component of a velocity-space vector, angles as they are and lengths over the length

@@ -113,6 +113,19 @@ pub struct Problem<'a> {
     pub terms: Vec<FrictionTerm>,
     /// Which rows of the equations are moments (N·m) rather than forces (N).
     pub moment_rows: &'a [bool],
+    /// Set when the constraints are redundant and the unknowns are μ with λ = Qμ (`jac` is then R
+    /// of φ_q = QR): the residual's scale is taken over φ_q's terms in λ, whose units are those of
+    /// the joints, rather than over R's, which mix forces and moments (and so the length unit).
+    pub unreduced: Option<Unreduced<'a>>,
+}
+
+/// φ_q and Q of a redundant φ_q = QR, for [`Problem::unreduced`].
+#[derive(Debug, Clone, Copy)]
+pub struct Unreduced<'a> {
+    /// φ_q, m × nv.
+    pub jac: &'a Jacobian,
+    /// Q, m × nv with orthonormal columns: λ = Qμ.
+    pub q: &'a nalgebra::DMatrix<f64>,
 }
 
 /// How a sample ended.
@@ -180,6 +193,8 @@ pub struct Workspace {
     pub f: Vec<f64>,
     /// Per-row scale of the residual: the size of the terms that cancel in it.
     pub scale: Vec<f64>,
+    /// λ = Qμ when the problem is reduced ([`Problem::unreduced`]).
+    pub expanded: DVector<f64>,
     /// The friction-augmented matrix as a low-rank update of φ_qᵀ (few terms).
     low_rank: low_rank::LowRank,
     use_low_rank: bool,
@@ -195,6 +210,7 @@ impl Workspace {
             step: DVector::zeros(n),
             f: Vec::new(),
             scale: vec![0.0; n],
+            expanded: DVector::zeros(0),
             low_rank: Default::default(),
             use_low_rank: false,
         }
@@ -203,9 +219,13 @@ impl Workspace {
 
 impl Workspace {
     /// Readies the friction-augmented matrix of this sample's problem: the low-rank form when there
-    /// are few terms, else the full matrix at every factorisation.
+    /// are few terms, else the full matrix at every factorisation. A small dense matrix is
+    /// factorised in full too when that is cheaper than the low-rank form's t solves with φ_q
+    /// (about 2tn² against n³/3 per factorisation: n < 6t, e.g. the slider-crank's n = 9, t = 4).
     fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
-        if p.terms.len() <= low_rank::MAX_TERMS {
+        let (n, t) = (p.b.len(), p.terms.len());
+        let small_dense = matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
+        if t <= low_rank::MAX_TERMS && !small_dense {
             self.low_rank.prepare(p, jlu);
             self.use_low_rank = true;
         } else {
@@ -290,7 +310,7 @@ pub fn solve(
             let mut spent = 0;
             ws.prepare(p, jlu);
             if warm_start {
-                match newton::iterate(p, criterion, jlu, ws, lambda) {
+                match newton::iterate_from_guess(p, criterion, jlu, ws, lambda) {
                     Ok(s) => return Ok(s),
                     // A poor extrapolation (e.g. across a velocity reversal): start afresh, and
                     // count what the failed attempt cost.

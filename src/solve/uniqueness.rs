@@ -241,6 +241,7 @@ mod tests {
                 constant: 0.0,
             }],
             moment_rows: &moment_rows,
+            unreduced: None,
         };
         let mut jlu = Factorization::Dense(Lu::new(2));
         assert!(jlu.factor_jacobian(&jac, false));
