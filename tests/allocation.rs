@@ -15,16 +15,28 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Only the measuring thread counts: the test harness runs the other tests of this file in
+    /// parallel threads, whose allocations would otherwise land in the count (a flaky failure).
+    static MEASURING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if MEASURING.with(|m| m.get()) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         System.alloc(layout)
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         System.dealloc(ptr, layout)
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         System.realloc(ptr, layout, new_size)
     }
 }
@@ -34,6 +46,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn slider_crank_samples_allocate_nothing() {
+    MEASURING.with(|m| m.set(true));
     let mech = tribo::urdf::read_urdf(Path::new("robots/slider_crank.urdf")).unwrap();
     let scenario =
         tribo::scenario::read::read_scenario(Path::new("robots/slider_crank.json")).unwrap();

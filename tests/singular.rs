@@ -39,7 +39,11 @@ fn the_flat_position_has_no_solution_and_stops_a_plain_run() {
     assert_eq!(err.exit_code(), 3);
     let msg = err.to_string();
     assert!(
-        msg.contains("sample 6") && msg.contains("singular"),
+        // Regression: the flat position was once reported as self-locking (the friction-augmented
+        // matrix singular), or solved with φ_q's relative pivot at 9e-12 and its coupler turning.
+        msg.contains("sample 6")
+            && msg.contains("singular position")
+            && !msg.contains("self-locking"),
         "{msg}"
     );
 }

@@ -178,6 +178,14 @@ pub enum Failure {
 /// Relative pivot below which a matrix counts as singular.
 pub const SINGULAR: f64 = 1e-12;
 
+/// Relative pivot of φ_q below which a sample is refused as a singular position. Stricter than
+/// [`SINGULAR`]: at a converged position on a dead centre or change point (where the position
+/// Newton converges only linearly) φ_q's relative pivot lands around 1e-11, its velocities and
+/// reactions are not determined (a parallelogram's coupler may turn either way), and a condition
+/// number of 1e10 leaves no trustworthy digit at the report's 1e-10. Between this and 1e-8 the
+/// sample is solved and flagged `near_singular_position`.
+pub const SINGULAR_POSITION: f64 = 1e-10;
+
 /// Scratch space for a solve, allocated once per scene.
 #[derive(Debug, Clone)]
 pub struct Workspace {
@@ -198,6 +206,11 @@ pub struct Workspace {
     /// The friction-augmented matrix as a low-rank update of φ_qᵀ (few terms).
     low_rank: low_rank::LowRank,
     use_low_rank: bool,
+    /// W = φ_q⁻ᵀD, n × t column-major, for [`uniqueness`] when the solve did not build the
+    /// low-rank form (its storage grows to the largest t once, so samples allocate nothing).
+    uniqueness_w: Vec<f64>,
+    /// One column of it.
+    uniqueness_y: DVector<f64>,
 }
 
 impl Workspace {
@@ -213,6 +226,8 @@ impl Workspace {
             expanded: DVector::zeros(0),
             low_rank: Default::default(),
             use_low_rank: false,
+            uniqueness_w: Vec::new(),
+            uniqueness_y: DVector::zeros(n),
         }
     }
 }
@@ -283,7 +298,7 @@ pub fn solve(
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {
-    if jlu.pivot_ratio() < SINGULAR {
+    if jlu.pivot_ratio() < SINGULAR_POSITION {
         return Err(Failure::SingularPosition {
             pivot_ratio: jlu.pivot_ratio(),
         });

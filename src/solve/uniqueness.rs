@@ -60,13 +60,28 @@ pub fn orientation(
     if t == 0 || t > low_rank::MAX_TERMS {
         return None;
     }
-    if !prepared || !ws.use_low_rank {
-        ws.prepare(p, jlu);
-    }
-    let w = ws.low_rank.w();
-    if w.shape() != (p.b.len(), t) {
-        return None;
-    }
+    // W = φ_q⁻ᵀD (column-major, n × t): the solve left it when it took the low-rank form; a small
+    // dense system is factorised in full instead (`Workspace::prepare`), so W is computed here
+    // (t solves with φ_q) into the workspace's buffer.
+    let n = p.b.len();
+    let w: &[f64] = if prepared && ws.use_low_rank && ws.low_rank.w().shape() == (n, t) {
+        ws.low_rank.w().as_slice()
+    } else {
+        if ws.uniqueness_y.len() != n {
+            ws.uniqueness_y = DVector::zeros(n);
+        }
+        ws.uniqueness_w.clear();
+        for term in &p.terms {
+            ws.uniqueness_y.fill(0.0);
+            for &(i, d) in &term.geometry.dir {
+                ws.uniqueness_y[i] += d;
+            }
+            jlu.solve_transpose(&mut ws.uniqueness_y);
+            ws.uniqueness_w
+                .extend_from_slice(ws.uniqueness_y.as_slice());
+        }
+        &ws.uniqueness_w
+    };
     let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
     // G W, t × t row-major, row k = ∇hₖᵀ Lₖ W; on the stack for the usual few terms.
     let (mut stack, mut heap) = ([0.0; SMALL * SMALL], Vec::new());
@@ -86,7 +101,7 @@ pub fn orientation(
         for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
             for &(c, l) in row {
                 for j in 0..t {
-                    gw[k * t + j] += gr * l * w[(c, j)];
+                    gw[k * t + j] += gr * l * w[j * n + c];
                 }
             }
         }
