@@ -1436,3 +1436,44 @@ fn report_joints_come_in_urdf_order() {
         .collect();
     assert_eq!(top.first(), Some(&"schema"), "schema tag first: {top:?}");
 }
+
+/// `check` says where every friction parameter came from, defaults included, with units
+/// (it once printed `preload 15` and `dynamics: friction 0.3 , damping 0.002` bare, and no
+/// source for an untagged `model`).
+#[test]
+fn check_shows_defaults_and_units() {
+    let dir = TempDir::new().unwrap();
+    let urdf = dir.path().join("slide.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="slide" xmlns:tribo="urn:tribo:urdf:1">
+  <link name="ground"/>
+  <link name="arm"><inertial><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial></link>
+  <link name="block"><inertial><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial></link>
+  <joint name="pivot" type="continuous"><parent link="ground"/><child link="arm"/><axis xyz="0 0 1"/>
+    <dynamics friction="0.3" damping="0.002"/>
+    <tribo:friction mu="0.2" pin_radius="0.01"/></joint>
+  <joint name="slide" type="prismatic"><parent link="arm"/><child link="block"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <tribo:friction mu="0.1" preload="15" stiction_velocity="0.001"/></joint>
+</robot>"#,
+    )
+    .unwrap();
+    let out = ok(["check".to_string(), urdf.to_string_lossy().into_owned()]).stdout;
+    let (_, pivot) = joint_lines(&out, "pivot");
+    for word in [
+        "model friction_circle (default)",
+        "preload 0 (default)",
+        "stiction_velocity 0: exact sign (default)",
+    ] {
+        assert!(pivot.contains(word), "pivot: `{word}` missing: {pivot}");
+    }
+    assert!(
+        out.contains("dynamics: friction 0.3 N·m, damping 0.002 N·m·s/rad (URDF <dynamics>)"),
+        "{out}"
+    );
+    let (_, slide) = joint_lines(&out, "slide");
+    for word in ["preload 15 N (tag)", "stiction_velocity 0.001 m/s (tag)"] {
+        assert!(slide.contains(word), "slide: `{word}` missing: {slide}");
+    }
+}

@@ -204,6 +204,7 @@ fn add_friction(mech: &mut Mechanism) {
             } else {
                 FrictionLaw::Linear
             },
+            law_tagged: true,
             thrust_radius: if prismatic { 0.0 } else { 0.015 },
             bending_arm: (!prismatic).then_some(0.04),
             reaction_arm: prismatic.then_some(Sourced {

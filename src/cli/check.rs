@@ -343,7 +343,8 @@ pub fn summary_with(
                         crate::model::FrictionLaw::FrictionCircle => "friction_circle",
                         crate::model::FrictionLaw::Linear => "linear",
                     };
-                    let _ = write!(o, ", model {law}, arm r_f {:.6} m", f.circle_arm());
+                    let from = if f.law_tagged { "tag" } else { "default" };
+                    let _ = write!(o, ", model {law} ({from}), arm r_f {:.6} m", f.circle_arm());
                     let ignored = if is_spatial {
                         ""
                     } else {
@@ -377,11 +378,25 @@ pub fn summary_with(
                         }
                     }
                 }
+                // Units of the joint's effort and speed: N·m and rad/s, or N and m/s.
+                let (effort, speed) = if j.kind == JointKind::Prismatic {
+                    ("N", "m/s")
+                } else {
+                    ("N·m", "rad/s")
+                };
                 if f.preload > 0.0 {
-                    let _ = write!(o, ", preload {}", f.preload);
+                    let _ = write!(o, ", preload {} {effort} (tag)", f.preload);
+                } else {
+                    let _ = write!(o, ", preload 0 (default)");
                 }
                 if f.stiction_velocity > 0.0 {
-                    let _ = write!(o, ", stiction_velocity {}", f.stiction_velocity);
+                    let _ = write!(
+                        o,
+                        ", stiction_velocity {} {speed} (tag)",
+                        f.stiction_velocity
+                    );
+                } else {
+                    let _ = write!(o, ", stiction_velocity 0: exact sign (default)");
                 }
                 let _ = writeln!(o);
                 let normal = derived.guide_normals[id].as_ref();
@@ -405,9 +420,14 @@ pub fn summary_with(
                 }
             }
             if j.coulomb > 0.0 || j.damping > 0.0 {
+                let (effort, rate) = if j.kind == JointKind::Prismatic {
+                    ("N", "N·s/m")
+                } else {
+                    ("N·m", "N·m·s/rad")
+                };
                 let _ = writeln!(
                     o,
-                    "    dynamics: friction {} , damping {} (URDF <dynamics>)",
+                    "    dynamics: friction {} {effort}, damping {} {rate} (URDF <dynamics>)",
                     j.coulomb, j.damping
                 );
             }

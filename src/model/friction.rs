@@ -42,6 +42,8 @@ pub struct FrictionSpec {
     pub pin_radius: Option<Sourced<f64>>,
     /// How the radial load of a revolute joint becomes a torque (`model` attribute).
     pub law: FrictionLaw,
+    /// Whether `model` was written in the tag (else the contract's default, `friction_circle`).
+    pub law_tagged: bool,
     /// Arm for the axial load (spatial revolute); 0 = none.
     pub thrust_radius: f64,
     /// Bearing span b: bending moment M adds a radial load 2|M|/b (spatial revolute).

@@ -220,6 +220,7 @@ pub(super) fn friction(
         mu,
         pin_radius: tagged(value("pin_radius", true)?),
         law,
+        law_tagged: node.attribute("model").is_some(),
         thrust_radius: value("thrust_radius", false)?.unwrap_or(0.0),
         bending_arm: value("bending_arm", true)?,
         reaction_arm: tagged(value("reaction_arm", true)?),
