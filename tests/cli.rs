@@ -1477,3 +1477,24 @@ fn check_shows_defaults_and_units() {
         assert!(slide.contains(word), "slide: `{word}` missing: {slide}");
     }
 }
+
+/// Regression: the arm's frictionless efforts at rest came out as `-0` in CSV (and `-0.0` in
+/// JSON), the same number as 0 but read as a sign.
+#[test]
+fn reports_print_no_negative_zero() {
+    for format in ["csv", "json"] {
+        let run = ok([
+            "analyse",
+            &robot("arm6.urdf"),
+            "--scenario",
+            &robot("arm6.json"),
+            "--format",
+            format,
+        ]);
+        let negative_zero = run
+            .stdout
+            .split(|c: char| c == ',' || c == '\n' || c.is_whitespace() || c == '[' || c == ']')
+            .any(|cell| cell == "-0" || cell == "-0.0");
+        assert!(!negative_zero, "{format}: a negative zero in the report");
+    }
+}

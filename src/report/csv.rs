@@ -71,5 +71,8 @@ pub fn write_csv(
 
 /// Shortest representation that reads back exactly.
 fn fmt(v: f64) -> String {
+    // −0 (a product with a zero, e.g. −1 × 0) prints as 0: it is the same number, and a `-0`
+    // reads like a sign that means something.
+    let v = if v == 0.0 { 0.0 } else { v };
     format!("{v:e}").replace("e0", "")
 }

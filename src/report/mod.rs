@@ -233,10 +233,24 @@ fn deserialize_warnings<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Warning>,
         .collect())
 }
 
+/// Replaces every −0.0 in `v` by 0.0: the same number, but `-0.0` in a report reads like a sign
+/// that means something (a frictionless effort of a joint at rest, −1 × 0).
+fn positive_zeros(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Number(n) if n.as_f64() == Some(0.0) && n.is_f64() => {
+            *v = serde_json::Value::from(0.0);
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(positive_zeros),
+        serde_json::Value::Object(map) => map.values_mut().for_each(positive_zeros),
+        _ => {}
+    }
+}
+
 impl Report {
     /// The contract's JSON document.
     pub fn to_json(&self) -> serde_json::Value {
         let mut v = serde_json::to_value(self).expect("reports serialize");
+        positive_zeros(&mut v);
         if let serde_json::Value::Object(map) = &mut v {
             let mut out = serde_json::Map::new();
             out.insert("schema".into(), SCHEMA.into());
