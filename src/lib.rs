@@ -122,6 +122,7 @@ pub mod scenario;
 pub mod scene;
 pub mod solve;
 pub mod sweep;
+mod text;
 pub mod units;
 pub mod urdf;
 

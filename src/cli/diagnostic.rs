@@ -3,6 +3,7 @@
 //! `file:line:col: message` is all that is printed; see [`super::report_error`].
 
 use crate::error::{Error, SourcePos};
+use crate::text::edit_distance;
 use miette::{Diagnostic, LabeledSpan, NamedSource, SourceSpan};
 use std::fmt;
 
@@ -158,23 +159,6 @@ fn token_len(rest: &str) -> usize {
         }
         c => c.len_utf8(),
     }
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diag = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let next = (diag + usize::from(ca != cb))
-                .min(row[j] + 1)
-                .min(row[j + 1] + 1);
-            diag = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
 }
 
 /// The candidate closest to `word`, if it is an obvious fix (a typo of at most two edits, or a

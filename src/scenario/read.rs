@@ -18,6 +18,7 @@ use super::{
     TrajectoryColumn,
 };
 use crate::error::{Error, Result, SourcePos};
+use crate::text::edit_distance;
 use crate::units::{parse_quantity, Dim, Quantity};
 use nalgebra::{Unit, Vector3};
 use serde_json::Value;
@@ -469,23 +470,6 @@ fn suggest<'k>(key: &str, accepted: &[&'k str]) -> Option<&'k str> {
         .filter(|&(d, a)| d <= 2 && d < a.len())
         .min_by_key(|&(d, _)| d)
         .map(|(_, a)| a)
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diag = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let next = (diag + usize::from(ca != cb))
-                .min(row[j] + 1)
-                .min(row[j + 1] + 1);
-            diag = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
 }
 
 fn scenario(at: At) -> Result<Scenario> {
@@ -1027,8 +1011,6 @@ mod tests {
         assert_eq!(suggest("pont", LOAD_KEYS), Some("point"));
         assert_eq!(suggest("colour", LOAD_KEYS), None);
         assert_eq!(suggest("x", &["a", "b"]), None);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "abc"), 3);
     }
 
     #[test]
