@@ -606,16 +606,8 @@ impl Sweep {
             }
             rows.push(r);
         }
-        let widths: Vec<usize> = (0..rows[0].len())
-            .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
-            .collect();
-        for r in &rows {
-            let line: Vec<String> = r
-                .iter()
-                .zip(&widths)
-                .map(|(v, w)| format!("{v:>w$}"))
-                .collect();
-            writeln!(out, "{}", line.join("  "))?;
+        for line in crate::report::aligned_rows(&rows, 0) {
+            writeln!(out, "{line}")?;
         }
         writeln!(
             out,

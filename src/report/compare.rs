@@ -139,29 +139,8 @@ impl Comparison {
                 },
             ]);
         }
-        let widths: Vec<usize> = (0..8)
-            .map(|c| {
-                table
-                    .iter()
-                    .map(|r| r[c].chars().count())
-                    .max()
-                    .unwrap_or(0)
-            })
-            .collect();
-        for row in &table {
-            let cells: Vec<String> = row
-                .iter()
-                .zip(&widths)
-                .enumerate()
-                .map(|(c, (v, w))| {
-                    if c < 2 {
-                        format!("{v:<w$}")
-                    } else {
-                        format!("{v:>w$}")
-                    }
-                })
-                .collect();
-            writeln!(out, "{}", cells.join("  ").trim_end())?;
+        for line in super::table::aligned_rows(&table, 2) {
+            writeln!(out, "{}", line.trim_end())?;
         }
         if shown < self.rows.len() {
             writeln!(

@@ -6,6 +6,7 @@ pub mod metrics;
 pub mod plot;
 pub mod schema;
 mod table;
+pub(crate) use table::aligned_rows;
 
 pub use self::csv::write_csv;
 pub use table::write_table;

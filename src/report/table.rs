@@ -56,16 +56,8 @@ pub fn write_table(
         ));
         rows.push(r);
     }
-    let widths: Vec<usize> = (0..rows[0].len())
-        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
-        .collect();
-    for r in &rows {
-        let line: Vec<String> = r
-            .iter()
-            .zip(&widths)
-            .map(|(v, w)| format!("{v:>w$}"))
-            .collect();
-        writeln!(out, "{}", line.join("  "))?;
+    for line in aligned_rows(&rows, 0) {
+        writeln!(out, "{line}")?;
     }
     writeln!(
         out,
@@ -84,4 +76,38 @@ pub fn write_table(
         writeln!(out, "warning [{}]: {}", w.code, w.message)?;
     }
     Ok(())
+}
+
+/// The rows of a text table as lines: every column as wide as its widest cell, the first `left`
+/// columns aligned left and the others right, two spaces between columns. Shared by the report
+/// table, `tribo sweep` and `tribo compare`.
+pub(crate) fn aligned_rows<R: AsRef<[String]>>(rows: &[R], left: usize) -> Vec<String> {
+    let columns = rows.iter().map(|r| r.as_ref().len()).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..columns)
+        .map(|c| {
+            rows.iter()
+                .filter_map(|r| r.as_ref().get(c))
+                .map(|v| v.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    rows.iter()
+        .map(|r| {
+            let cells: Vec<String> = r
+                .as_ref()
+                .iter()
+                .zip(&widths)
+                .enumerate()
+                .map(|(c, (v, w))| {
+                    if c < left {
+                        format!("{v:<w$}")
+                    } else {
+                        format!("{v:>w$}")
+                    }
+                })
+                .collect();
+            cells.join("  ")
+        })
+        .collect()
 }
