@@ -1,5 +1,6 @@
 //! Degrees of freedom from the rank of the constraint Jacobian, checked against the drives.
 
+use crate::constraints::spatial::dimensionless_jacobian;
 use crate::constraints::{ConstraintEval, Model};
 use crate::error::{Error, Result};
 use crate::model::{JointId, Mechanism};
@@ -27,22 +28,7 @@ const RANK_TOL: f64 = 1e-9;
 /// Counts the freedoms of a model (built without drivers) at its URDF configuration.
 pub fn count_dof(model: &dyn Model) -> DofCount {
     let (m, n) = (model.m(), model.nv());
-    let mut eval = ConstraintEval::new(m, n);
-    model.eval(&model.q0(), &vec![0.0; n], &mut eval);
-    let mut jac = DMatrix::zeros(m, n);
-    eval.jac.to_dense(&mut jac);
-    // Dimensionless: angle columns and angle rows scaled by the length scale.
-    let l = model.length_scale();
-    for c in 0..n {
-        if model.velocity_is_angular(c) {
-            jac.column_mut(c).scale_mut(1.0 / l);
-        }
-    }
-    for r in 0..m {
-        if model.row_is_angle(r) {
-            jac.row_mut(r).scale_mut(l);
-        }
-    }
+    let jac = dimensionless_jacobian(model, &model.q0());
     let rank = rank(&jac);
     DofCount {
         coordinates: n,

@@ -32,7 +32,7 @@ mod tree;
 
 pub use body::{quat_from_slice, BodyFrame};
 pub use build::build;
-pub use redundancy::{redundancy, Redundancy};
+pub use redundancy::{dimensionless_jacobian, redundancy, Redundancy};
 pub use rows::{Equation, Row};
 
 use super::{DriverRow, RowRange};

@@ -58,8 +58,10 @@ impl Redundancy {
     }
 }
 
-/// The redundancy of `model`'s equations at configuration `q`.
-pub fn redundancy(model: &dyn Model, q: &[f64]) -> Redundancy {
+/// φ_q of `model` at `q` as a dense matrix made dimensionless: angle columns divided and angle
+/// rows multiplied by the length scale, so that rank decisions do not depend on the unit of length.
+/// Used here and by the degree-of-freedom count (`scene::dof`).
+pub fn dimensionless_jacobian(model: &dyn Model, q: &[f64]) -> DMatrix<f64> {
     let (m, n) = (model.m(), model.nv());
     let mut eval = ConstraintEval::new(m, n);
     model.eval(q, &vec![0.0; n], &mut eval);
@@ -76,6 +78,13 @@ pub fn redundancy(model: &dyn Model, q: &[f64]) -> Redundancy {
             jac.row_mut(r).scale_mut(l);
         }
     }
+    jac
+}
+
+/// The redundancy of `model`'s equations at configuration `q`.
+pub fn redundancy(model: &dyn Model, q: &[f64]) -> Redundancy {
+    let (m, n) = (model.m(), model.nv());
+    let jac = dimensionless_jacobian(model, q);
     if m == 0 || n == 0 {
         return Redundancy {
             equations: m,
