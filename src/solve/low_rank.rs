@@ -20,6 +20,24 @@ use nalgebra::{DMatrix, DVector};
 /// matrix is factorised: the t × t capacitance would cost more than it saves).
 pub const MAX_TERMS: usize = 24;
 
+/// The columns of W = φ_q⁻ᵀ D, one per friction term k: `y` ← φ_q⁻ᵀ dₖ (one transposed solve
+/// with the kinematics' LU), handed to `column(k, y)`.
+pub(super) fn solve_directions(
+    p: &Problem,
+    jlu: &mut Factorization,
+    y: &mut DVector<f64>,
+    mut column: impl FnMut(usize, &DVector<f64>),
+) {
+    for (k, term) in p.terms.iter().enumerate() {
+        y.fill(0.0);
+        for &(i, d) in &term.geometry.dir {
+            y[i] += d;
+        }
+        jlu.solve_transpose(y);
+        column(k, y);
+    }
+}
+
 /// Scratch and factors of the low-rank form.
 #[derive(Debug, Clone, Default)]
 pub struct LowRank {
@@ -43,14 +61,8 @@ impl LowRank {
             self.y = DVector::zeros(n);
             self.z = DVector::zeros(t);
         }
-        for (k, term) in p.terms.iter().enumerate() {
-            self.y.fill(0.0);
-            for &(i, d) in &term.geometry.dir {
-                self.y[i] += d;
-            }
-            jlu.solve_transpose(&mut self.y);
-            self.w.set_column(k, &self.y);
-        }
+        let w = &mut self.w;
+        solve_directions(p, jlu, &mut self.y, |k, col| w.set_column(k, col));
     }
 
     /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with

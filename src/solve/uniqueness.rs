@@ -70,16 +70,11 @@ pub fn orientation(
         if ws.uniqueness_y.len() != n {
             ws.uniqueness_y = DVector::zeros(n);
         }
-        ws.uniqueness_w.clear();
-        for term in &p.terms {
-            ws.uniqueness_y.fill(0.0);
-            for &(i, d) in &term.geometry.dir {
-                ws.uniqueness_y[i] += d;
-            }
-            jlu.solve_transpose(&mut ws.uniqueness_y);
-            ws.uniqueness_w
-                .extend_from_slice(ws.uniqueness_y.as_slice());
-        }
+        let w = &mut ws.uniqueness_w;
+        w.clear();
+        low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, |_, col| {
+            w.extend_from_slice(col.as_slice())
+        });
         &ws.uniqueness_w
     };
     let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
