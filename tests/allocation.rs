@@ -59,12 +59,13 @@ fn slider_crank_samples_allocate_nothing() {
         };
         let mut analysis = Analysis::new(&scene);
         let mut r = SampleResult::empty();
-        let (mut checked, mut allocating) = (0, Vec::new());
+        let (mut checked, mut iterating, mut allocating) = (0, 0, Vec::new());
         for k in 0..scene.schedule.samples.len() {
             let before = ALLOCATIONS.load(Ordering::Relaxed);
             analysis.sample_into(k, &opts, &mut r).unwrap();
             let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
-            assert!(r.iterations > 0 || k == 0, "friction iterates");
+            // (A warm start can already meet the tolerance: 0 iterations.)
+            iterating += usize::from(r.iterations > 0);
             let quiet = r.flags.is_empty() && r.friction_range.iter().all(Option::is_none);
             if k >= 2 && quiet {
                 checked += 1;
@@ -74,6 +75,7 @@ fn slider_crank_samples_allocate_nothing() {
             }
         }
         assert!(checked > 60, "{}: most samples are checked", method.name());
+        assert!(iterating > 60, "{}: friction iterates", method.name());
         assert!(
             allocating.is_empty(),
             "{}: samples that allocate (sample, allocations): {allocating:?}",
