@@ -1,6 +1,6 @@
 //! `tribo analyse`.
 
-use super::args::{AnalyseArgs, Format, MethodArg, ModelArg};
+use super::args::{AnalyseArgs, Format};
 use super::progress::Progress;
 use crate::analysis::{Analysis, Options};
 use crate::error::{Error, Result};
@@ -8,34 +8,8 @@ use crate::model::JointKind;
 use crate::report::plot::{report_svg, Abscissa, PlotSpec};
 use crate::report::{write_csv, write_table, Report};
 use crate::scenario::Drive;
-use crate::scene::{ModelChoice, Scene};
-use crate::solve::{Criterion, Method};
+use crate::scene::Scene;
 use std::io::IsTerminal;
-
-pub fn model_choice(m: ModelArg) -> ModelChoice {
-    match m {
-        ModelArg::Auto => ModelChoice::Auto,
-        ModelArg::Planar => ModelChoice::Planar,
-        ModelArg::Spatial => ModelChoice::Spatial,
-    }
-}
-
-pub fn method(m: MethodArg) -> Method {
-    match m {
-        MethodArg::Newton => Method::Newton,
-        MethodArg::Paper => Method::Paper,
-        MethodArg::FixedPoint => Method::FixedPoint,
-    }
-}
-
-pub fn check_tol(tol: f64) -> Result<()> {
-    if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
-        return Err(Error::input(format!(
-            "--tol {tol}: the relative tolerance must be in (0, 1)"
-        )));
-    }
-    Ok(())
-}
 
 /// The default format: a table for a person at a terminal, JSON for everything else.
 pub fn format_or_default(format: Option<Format>, output: Option<&std::path::Path>) -> Format {
@@ -47,7 +21,7 @@ pub fn format_or_default(format: Option<Format>, output: Option<&std::path::Path
 }
 
 pub fn run(a: &AnalyseArgs) -> Result<i32> {
-    check_tol(a.tol)?;
+    let opts = a.solve.options(a.link_states)?;
     let format = format_or_default(a.format, a.output.as_deref());
     let mechanism = crate::urdf::read_urdf(&a.urdf)?;
     let scenario = super::scenario::load(a.scenario.as_deref(), &a.overrides)?;
@@ -55,7 +29,7 @@ pub fn run(a: &AnalyseArgs) -> Result<i32> {
         package_paths: a.package_path.clone(),
         ..Default::default()
     };
-    let scene = Scene::with_geometry(mechanism, &scenario, model_choice(a.model), &geometry)?;
+    let scene = Scene::with_geometry(mechanism, &scenario, a.solve.model_choice(), &geometry)?;
     let joints: Vec<&str> = scene
         .mechanism
         .joints
@@ -71,11 +45,6 @@ pub fn run(a: &AnalyseArgs) -> Result<i32> {
     for t in &a.fail_above {
         t.check_joint(&joints, &drives).map_err(Error::input)?;
     }
-    let opts = Options {
-        method: method(a.method),
-        criterion: Criterion::Relative(a.tol),
-        link_states: a.link_states,
-    };
     let (report, failures) = analyse(&scene, &opts, a.skip_failed)?;
     let kinds: Vec<(String, bool)> = scene
         .mechanism

@@ -1,6 +1,9 @@
 //! Command-line flags (contract §3), parsed by clap into [`Cli`].
 
+use crate::analysis::Options;
 use crate::report::metrics::Threshold;
+use crate::scene::ModelChoice;
+use crate::solve::{Criterion, Method};
 use crate::sweep::SweepSpec;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -117,6 +120,55 @@ pub struct ScenarioOverrides {
     pub gravity: Option<String>,
 }
 
+/// The solver flags that `analyse` and `sweep` share; [`SolveArgs::options`] validates them.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct SolveArgs {
+    /// Friction solution method.
+    #[arg(long, value_enum, default_value = "newton")]
+    pub method: MethodArg,
+    /// Relative tolerance of the friction iteration.
+    #[arg(long, value_name = "REL", default_value_t = 1e-10)]
+    pub tol: f64,
+    /// Constraint model: auto chooses planar when the mechanism is planar.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub model: ModelArg,
+}
+
+impl SolveArgs {
+    /// The analysis options these flags ask for; an error for a tolerance outside (0, 1).
+    pub fn options(&self, link_states: bool) -> crate::error::Result<Options> {
+        let tol = self.tol;
+        if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+            return Err(crate::error::Error::input(format!(
+                "--tol {tol}: the relative tolerance must be in (0, 1)"
+            )));
+        }
+        Ok(Options {
+            method: match self.method {
+                MethodArg::Newton => Method::Newton,
+                MethodArg::Paper => Method::Paper,
+                MethodArg::FixedPoint => Method::FixedPoint,
+            },
+            criterion: Criterion::Relative(tol),
+            link_states,
+        })
+    }
+
+    /// The constraint model `--model` asks for.
+    pub fn model_choice(&self) -> ModelChoice {
+        model_choice(self.model)
+    }
+}
+
+/// The constraint model of a `--model` value.
+pub fn model_choice(m: ModelArg) -> ModelChoice {
+    match m {
+        ModelArg::Auto => ModelChoice::Auto,
+        ModelArg::Planar => ModelChoice::Planar,
+        ModelArg::Spatial => ModelChoice::Spatial,
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct AnalyseArgs {
     /// The mechanism.
@@ -130,15 +182,8 @@ pub struct AnalyseArgs {
     /// Write the report to FILE instead of standard output.
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// Friction solution method.
-    #[arg(long, value_enum, default_value = "newton")]
-    pub method: MethodArg,
-    /// Relative tolerance of the friction iteration.
-    #[arg(long, value_name = "REL", default_value_t = 1e-10)]
-    pub tol: f64,
-    /// Constraint model: auto chooses planar when the mechanism is planar.
-    #[arg(long, value_enum, default_value = "auto")]
-    pub model: ModelArg,
+    #[command(flatten)]
+    pub solve: SolveArgs,
     /// Add every moving link's centre-of-mass motion to each step of the JSON report.
     #[arg(long)]
     pub link_states: bool,
@@ -220,15 +265,8 @@ pub struct SweepArgs {
     /// Write the rows to FILE instead of standard output.
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// Friction solution method.
-    #[arg(long, value_enum, default_value = "newton")]
-    pub method: MethodArg,
-    /// Relative tolerance of the friction iteration.
-    #[arg(long, value_name = "REL", default_value_t = 1e-10)]
-    pub tol: f64,
-    /// Constraint model: auto chooses planar when the mechanism is planar.
-    #[arg(long, value_enum, default_value = "auto")]
-    pub model: ModelArg,
+    #[command(flatten)]
+    pub solve: SolveArgs,
     /// Worker threads; default one per core.
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,

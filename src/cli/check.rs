@@ -12,7 +12,7 @@ use std::fmt::Write;
 
 pub fn run(a: &CheckArgs) -> Result<()> {
     let mech = crate::urdf::read_urdf(&a.urdf)?;
-    let choice = super::analyse::model_choice(a.model);
+    let choice = super::args::model_choice(a.model);
     let geometry = GeometryOptions {
         package_paths: a.package_path.clone(),
         ..Default::default()

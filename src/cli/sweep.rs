@@ -1,15 +1,13 @@
 //! `tribo sweep`: the command-line wrapper of [`crate::sweep`].
 
-use super::analyse::{check_tol, format_or_default, method, model_choice};
+use super::analyse::format_or_default;
 use super::args::{Format, SweepArgs};
 use super::progress::Progress;
-use crate::analysis::Options;
 use crate::error::{Error, Result};
-use crate::solve::Criterion;
 
 /// Exit 0 when every case has a solution, 3 when some has none (after all rows are written).
 pub fn run(a: &SweepArgs) -> Result<i32> {
-    check_tol(a.tol)?;
+    let opts = a.solve.options(false)?;
     if a.jobs == Some(0) {
         return Err(Error::input("--jobs must be at least 1"));
     }
@@ -18,11 +16,6 @@ pub fn run(a: &SweepArgs) -> Result<i32> {
     let scenario = super::scenario::load(a.scenario.as_deref(), &a.overrides)?;
     let mut spec = a.param.clone();
     spec.joints = a.joints.clone();
-    let opts = Options {
-        method: method(a.method),
-        criterion: Criterion::Relative(a.tol),
-        link_states: false,
-    };
     let progress = Progress::new(spec.values.len(), "cases");
     let tick = || {
         if let Some(p) = &progress {
@@ -33,7 +26,7 @@ pub fn run(a: &SweepArgs) -> Result<i32> {
         &mechanism,
         &scenario,
         &spec,
-        model_choice(a.model),
+        a.solve.model_choice(),
         &opts,
         a.jobs,
         &tick,
