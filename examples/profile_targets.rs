@@ -1,5 +1,6 @@
 //! Development aid: runs the targets' slider-crank (μ = 0.3 everywhere, relative 1e-10) `RUNS`
-//! times for a profiler, or prints per-sample iterations with `--samples MU`.
+//! times for a profiler, or prints per-sample iterations with `--samples MU [t|r|b]` (μ in the
+//! translational joint only, the revolute joints only, or both: the default).
 use std::path::Path;
 use tribo::analysis::{Analysis, Options, SampleResult};
 use tribo::bench::paper::{with_friction, FrictionCase};
@@ -12,12 +13,13 @@ fn main() {
         tribo::scenario::read::read_scenario(Path::new("robots/slider_crank.json")).unwrap();
     if args.get(1).map(String::as_str) == Some("--samples") {
         let mu: f64 = args[2].parse().unwrap();
-        let scene = Scene::new(
-            with_friction(&mech, FrictionCase::Both, mu),
-            &scenario,
-            ModelChoice::Auto,
-        )
-        .unwrap();
+        let case = match args.get(3).map(String::as_str) {
+            Some("t") => FrictionCase::TranslationalOnly,
+            Some("r") => FrictionCase::RevoluteOnly,
+            _ => FrictionCase::Both,
+        };
+        let scene =
+            Scene::new(with_friction(&mech, case, mu), &scenario, ModelChoice::Auto).unwrap();
         let mut a = Analysis::new(&scene);
         let mut r = SampleResult::empty();
         let mut total = 0;
