@@ -642,9 +642,12 @@ impl<'s> Analysis<'s> {
                 friction_range[rest.joint] = Some([a.min(b), a.max(b)]);
             }
         }
-        // The load sensitivities for the next warm start: small dense systems without reduction.
-        let sensitivity = (self.kin.reduction.is_none() && self.kin.lu.dense_mut().is_some())
-            .then_some(&mut self.kin.lu);
+        // The load sensitivities for Newton's next warm start (the other methods start from the
+        // frictionless solution): small dense systems without reduction.
+        let sensitivity = (opts.method == Method::Newton
+            && self.kin.reduction.is_none()
+            && self.kin.lu.dense_mut().is_some())
+        .then_some(&mut self.kin.lu);
         self.history
             .record(&problem.terms, &resting, time, &lambda, sensitivity);
         // Without any friction: the loads alone (differs from the warm start's λ by the damping and
