@@ -65,11 +65,13 @@ impl Jacobian {
     /// Sum of the row's entries in column c.
     pub fn get(&self, r: usize, c: usize) -> f64 {
         let (cols, vals) = self.row(r);
-        cols.iter()
-            .zip(vals)
-            .filter(|(&k, _)| k == c)
-            .map(|(_, v)| v)
-            .sum()
+        let mut sum = 0.0;
+        for (&k, &v) in cols.iter().zip(vals) {
+            if k == c {
+                sum += v;
+            }
+        }
+        sum
     }
 
     /// out = J x.
@@ -96,13 +98,15 @@ impl Jacobian {
     /// Writes J (m × n) densely into `out`.
     pub fn to_dense(&self, out: &mut DMatrix<f64>) {
         assert_eq!(out.shape(), (self.nrows(), self.ncols), "J's shape");
-        out.fill(0.0);
-        // Column-major: entry (r, c) at c·m + r.
+        // Column-major: entry (r, c) at c·m + r. The slice's fill is a memset, and walking the
+        // rows by their bounds avoids the per-entry checks of `row` (this runs before every
+        // dense factorisation).
         let m = out.nrows();
         let a = out.as_mut_slice();
-        for r in 0..self.nrows() {
-            let (cols, vals) = self.row(r);
-            for (&c, v) in cols.iter().zip(vals) {
+        a.fill(0.0);
+        for (r, bounds) in self.row_ptr.windows(2).enumerate() {
+            let (b, e) = (bounds[0], bounds[1]);
+            for (&c, &v) in self.col[b..e].iter().zip(&self.val[b..e]) {
                 a[c * m + r] += v;
             }
         }
@@ -111,14 +115,16 @@ impl Jacobian {
     /// Writes Jᵀ (n × m) densely into `out`.
     pub fn to_dense_transpose(&self, out: &mut DMatrix<f64>) {
         assert_eq!(out.shape(), (self.ncols, self.nrows()), "Jᵀ's shape");
-        out.fill(0.0);
         // Column-major: entry (c, r) at r·n + c, so that row r of J fills column r contiguously.
         let n = out.nrows();
         let a = out.as_mut_slice();
-        for r in 0..self.nrows() {
-            let (cols, vals) = self.row(r);
-            let col = &mut a[r * n..(r + 1) * n];
-            for (&c, v) in cols.iter().zip(vals) {
+        a.fill(0.0);
+        if n == 0 {
+            return;
+        }
+        for (col, bounds) in a.chunks_exact_mut(n).zip(self.row_ptr.windows(2)) {
+            let (b, e) = (bounds[0], bounds[1]);
+            for (&c, &v) in self.col[b..e].iter().zip(&self.val[b..e]) {
                 col[c] += v;
             }
         }
@@ -134,10 +140,9 @@ pub struct ConstraintEval {
     pub jac: Jacobian,
     /// φ̇_q v (so γ = −bias − φ_tt).
     pub bias: DVector<f64>,
-    /// Scratch for the model's evaluation (e.g. cos φ, sin φ of every body), kept between calls.
-    pub work: Vec<f64>,
-    /// Scratch for one row's entries.
-    pub row: crate::constraints::planar::RowValue,
+    /// Scratch for the planar model's evaluation: the pose and velocity of every body, computed
+    /// once per evaluation for all rows.
+    pub bodies: Vec<crate::constraints::planar::BodyState>,
 }
 
 impl ConstraintEval {
@@ -147,8 +152,7 @@ impl ConstraintEval {
             phi: DVector::zeros(m),
             jac: Jacobian::new(nv),
             bias: DVector::zeros(m),
-            work: Vec::new(),
-            row: Default::default(),
+            bodies: Vec::new(),
         }
     }
 }

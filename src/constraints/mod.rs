@@ -91,6 +91,44 @@ pub struct LinkMotion {
     pub angular_acceleration: Vector3<f64>,
 }
 
+/// Which of the constraint terms an evaluation must bring up to date ([`Model::eval_parts`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EvalParts {
+    /// φ.
+    pub phi: bool,
+    /// φ_q.
+    pub jacobian: bool,
+    /// φ̇_q·v.
+    pub bias: bool,
+}
+
+impl EvalParts {
+    /// Everything, as [`Model::eval`].
+    pub const ALL: Self = Self {
+        phi: true,
+        jacobian: true,
+        bias: true,
+    };
+    /// φ alone: a convergence check or a line-search trial.
+    pub const PHI: Self = Self {
+        phi: true,
+        jacobian: false,
+        bias: false,
+    };
+    /// φ_q alone: before a factorisation at a configuration whose φ is known.
+    pub const JACOBIAN: Self = Self {
+        phi: false,
+        jacobian: true,
+        bias: false,
+    };
+    /// φ̇_q·v alone: the acceleration terms, once the velocities at a solved position are known.
+    pub const BIAS: Self = Self {
+        phi: false,
+        jacobian: false,
+        bias: true,
+    };
+}
+
 /// A constraint model of a mechanism with its drivers. Positions q live in `nq` numbers; velocities,
 /// accelerations and the rows of the dynamic equations in `nv` (they differ where orientations are
 /// not vectors); the constraints have `m` rows, drivers included.
@@ -119,6 +157,14 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     fn velocity_is_angular(&self, i: usize) -> bool;
     /// φ, φ_q and φ̇_q·v at (q, v); φ without the drivers' prescribed values.
     fn eval(&self, q: &[f64], v: &[f64], out: &mut ConstraintEval);
+    /// Like [`Model::eval`], but only `parts` must be brought up to date; the others may keep
+    /// their earlier values. The kinematics ask for no more than they use (φ alone in a
+    /// convergence check, the bias alone at a solved position), which is most of their cost on a
+    /// small mechanism. The default evaluates everything.
+    fn eval_parts(&self, q: &[f64], v: &[f64], parts: EvalParts, out: &mut ConstraintEval) {
+        let _ = parts;
+        self.eval(q, v, out)
+    }
     /// q ← q ⊕ (scale·dv): a step along velocity coordinates.
     fn integrate(&self, q: &mut [f64], dv: &[f64], scale: f64);
     /// Position and rate of a revolute, continuous or prismatic joint.

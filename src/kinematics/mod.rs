@@ -11,7 +11,7 @@
 //! multipliers are sought in the range of φ_q, λ = Q μ, which makes the dynamic equations
 //! Rᵀμ = … square again ([`Reduction`]). Without friction that is the minimum-norm λ.
 
-use crate::constraints::{ConstraintEval, Jacobian, Model, SparseVec};
+use crate::constraints::{ConstraintEval, EvalParts, Jacobian, Model, SparseVec};
 use crate::linalg::{Factorization, Lu};
 use nalgebra::{DMatrix, DVector};
 
@@ -211,7 +211,12 @@ impl Kinematics {
     }
 
     /// Newton on φ(q) = target from the current `q`, with a step limit and backtracking so that it
-    /// stays on the branch nearest to the guess. Leaves φ_q factorised at the solution.
+    /// stays on the branch nearest to the guess. Leaves φ and φ_q evaluated and φ_q factorised at
+    /// the solution.
+    ///
+    /// The trial points of a step are checked on φ alone; φ_q is evaluated only where it is
+    /// factorised (the points a full Newton step starts from, and the solution), which is all
+    /// the steps and the rates need.
     pub fn solve_position(
         &mut self,
         model: &dyn Model,
@@ -225,14 +230,14 @@ impl Kinematics {
         // A fully driven tree: forward kinematics satisfies the constraints at once (checked).
         if let Some(tree) = self.lu.tree() {
             if model.tree_positions(tree.blocks(), self.q.as_mut_slice(), &targets.position) {
-                model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+                self.eval_at_q(model, EvalParts::PHI);
                 if self.scaled_residual(model, targets) <= POSITION_TOL {
-                    self.factor()?;
+                    self.factor_at_q(model)?;
                     return Ok(0);
                 }
             }
         }
-        model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+        self.eval_at_q(model, EvalParts::PHI);
         let mut res = self.scaled_residual(model, targets);
         self.correction = 0.0;
         // `current`: the LU is of φ_q at the current q. After a full step that cut the residual by
@@ -242,12 +247,12 @@ impl Kinematics {
         for it in 0..MAX_NEWTON {
             if res <= POSITION_TOL {
                 if !current {
-                    self.factor()?;
+                    self.factor_at_q(model)?;
                 }
                 return Ok(it);
             }
             if !reuse {
-                self.factor()?;
+                self.factor_at_q(model)?;
             }
             self.residual_into_step(model, targets);
             self.solve_rows_from_step();
@@ -264,7 +269,7 @@ impl Kinematics {
             loop {
                 self.q.copy_from(&self.q_old);
                 model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), -alpha);
-                model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+                self.eval_at_q(model, EvalParts::PHI);
                 let new_res = self.scaled_residual(model, targets);
                 if new_res < res || alpha < 1e-4 {
                     self.correction += 0.5 * alpha * biggest;
@@ -277,14 +282,31 @@ impl Kinematics {
             current = false;
         }
         if res <= POSITION_TOL * 1e3 {
-            self.factor()?;
+            self.factor_at_q(model)?;
             return Ok(MAX_NEWTON);
         }
         Err(AssemblyFailure::NoConvergence { residual: res })
     }
 
-    /// Velocities (eq. 3) and accelerations (eq. 4) at the solved position. Re-evaluates the
-    /// constraint terms with v for γ; φ_q is already factorised by [`Self::solve_position`].
+    /// Brings `parts` of the constraint terms at `q` (with zero velocities) up to date.
+    fn eval_at_q(&mut self, model: &dyn Model, parts: EvalParts) {
+        model.eval_parts(
+            self.q.as_slice(),
+            self.zero.as_slice(),
+            parts,
+            &mut self.eval,
+        );
+    }
+
+    /// Evaluates φ_q at `q`, whose φ is already evaluated, and factorises it.
+    fn factor_at_q(&mut self, model: &dyn Model) -> Result<(), AssemblyFailure> {
+        self.eval_at_q(model, EvalParts::JACOBIAN);
+        self.factor()
+    }
+
+    /// Velocities (eq. 3) and accelerations (eq. 4) at the solved position. Evaluates the bias
+    /// φ̇_q v for γ; φ and φ_q at the position are already evaluated and φ_q is factorised by
+    /// [`Self::solve_position`].
     pub fn solve_rates(&mut self, model: &dyn Model, targets: &DriveTargets) {
         self.step.fill(0.0);
         for (d, v) in model.drivers().iter().zip(&targets.velocity) {
@@ -292,7 +314,12 @@ impl Kinematics {
         }
         self.solve_rows_from_step();
         self.v.copy_from(&self.dq);
-        model.eval(self.q.as_slice(), self.v.as_slice(), &mut self.eval);
+        model.eval_parts(
+            self.q.as_slice(),
+            self.v.as_slice(),
+            EvalParts::BIAS,
+            &mut self.eval,
+        );
         self.step.copy_from(&self.eval.bias);
         self.step.neg_mut();
         for (d, a) in model.drivers().iter().zip(&targets.acceleration) {

@@ -63,21 +63,17 @@ impl BodyState {
         }
     }
 
-    /// Like [`Self::of`] with (cos φ, sin φ) of every body precomputed in `trig`.
-    pub fn cached(body: BodyRef, q: &[f64], qd: &[f64], trig: &[f64]) -> Self {
-        match body {
-            None => Self::GROUND,
-            Some(b) => {
-                let (c, s) = (trig[2 * b], trig[2 * b + 1]);
-                BodyState {
-                    r: Vector2::new(q[3 * b], q[3 * b + 1]),
-                    phi: q[3 * b + 2],
-                    rd: Vector2::new(qd[3 * b], qd[3 * b + 1]),
-                    omega: qd[3 * b + 2],
-                    a: Matrix2::new(c, -s, s, c),
-                }
-            }
+    /// Sets the state to body `b`'s at (q, q̇), recomputing A(φ) only when φ changed (bit for
+    /// bit): the kinematics evaluate φ, φ_q and the bias at the same position in turn.
+    pub fn update(&mut self, b: usize, q: &[f64], qd: &[f64]) {
+        let phi = q[3 * b + 2];
+        if phi.to_bits() != self.phi.to_bits() {
+            self.phi = phi;
+            self.a = rot(phi);
         }
+        self.r = Vector2::new(q[3 * b], q[3 * b + 1]);
+        self.rd = Vector2::new(qd[3 * b], qd[3 * b + 1]);
+        self.omega = qd[3 * b + 2];
     }
 
     /// The pose alone (velocities zero).

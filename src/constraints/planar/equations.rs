@@ -1,8 +1,9 @@
 //! The planar joint equations, one row each, with their Jacobians and acceleration terms.
 //!
-//! Every row is written as a function of the two bodies it connects. [`Row::eval`] gives φ, the
-//! row of φ_q, and the velocity-quadratic part of φ̈ (φ̈ at q̈ = 0, i.e. φ̇_q q̇), from which the
-//! acceleration right-hand side is γ = −φ̇_q q̇ − φ_tt (paper eq. 4).
+//! Every row is written as a function of the two bodies it connects. A row gives φ
+//! ([`Row::value_into`]), its row of φ_q ([`Row::jacobian_into`]), and the velocity-quadratic part
+//! of φ̈ (φ̈ at q̈ = 0, i.e. φ̇_q q̇, [`Row::bias_into`]), from which the acceleration right-hand
+//! side is γ = −φ̇_q q̇ − φ_tt (paper eq. 4).
 
 use super::body::{perp, BodyRef, BodyState};
 use nalgebra::Vector2;
@@ -55,27 +56,19 @@ pub enum Row {
     Constant(f64),
 }
 
-/// The value of a row at a configuration, with its Jacobian entries (column, value).
-#[derive(Debug, Clone, Default)]
-pub struct RowValue {
-    /// φ, m or rad.
-    pub phi: f64,
-    /// Jacobian entries; the same column may appear twice (a body on both sides), they add.
-    pub jac: Vec<(usize, f64)>,
-    /// φ̇_q q̇: the part of φ̈ without q̈.
-    pub bias: f64,
-}
-
-impl RowValue {
-    fn add(&mut self, body: BodyRef, dr: Vector2<f64>, dphi: f64) {
-        if let Some(b) = body {
-            self.jac.push((3 * b, dr.x));
-            self.jac.push((3 * b + 1, dr.y));
-            self.jac.push((3 * b + 2, dphi));
-        }
+/// The state of body `b` among the per-body states of one evaluation (the ground for `None`).
+fn state(states: &[BodyState], b: BodyRef) -> &BodyState {
+    match b {
+        None => &BodyState::GROUND,
+        Some(b) => &states[b],
     }
 }
 
+/// The evaluation behind [`crate::constraints::Model::eval_parts`]: each part of a row (φ, its
+/// φ_q entries, its bias) on its own, from body states computed once per evaluation, the φ_q
+/// entries written in place into a pattern that is the same at every configuration (no vector
+/// is built per row). The kinematics evaluate only what they need: φ for a convergence check,
+/// φ_q before a factorisation, the bias once the velocities are known.
 impl Row {
     /// An angle equation (radians) rather than a length one (metres), for scale-free tolerances.
     pub fn is_angle(&self) -> bool {
@@ -86,30 +79,35 @@ impl Row {
         }
     }
 
-    /// Evaluates the row; `trig` holds (cos φ, sin φ) of every body (see [`BodyState::cached`]).
-    pub fn eval(&self, q: &[f64], qd: &[f64], trig: &[f64], out: &mut RowValue) {
-        out.phi = 0.0;
-        out.bias = 0.0;
-        out.jac.clear();
-        self.eval_into(q, qd, trig, 1.0, out);
+    /// The columns of the row's φ_q entries, in the order [`Self::jacobian_into`] writes them.
+    pub fn columns_into(&self, out: &mut Vec<usize>) {
+        let mut body = |b: BodyRef| {
+            if let Some(b) = b {
+                out.extend([3 * b, 3 * b + 1, 3 * b + 2]);
+            }
+        };
+        match self {
+            Row::Coincident { i, j, .. }
+            | Row::Projection { i, j, .. }
+            | Row::Angle { i, j, .. } => {
+                body(*j);
+                body(*i);
+            }
+            Row::Constant(_) => {}
+            Row::Sum(terms) => {
+                for (_, row) in terms {
+                    row.columns_into(out);
+                }
+            }
+        }
     }
 
-    fn eval_into(&self, q: &[f64], qd: &[f64], trig: &[f64], c: f64, out: &mut RowValue) {
+    /// Adds c·φ of the row to `acc`.
+    pub fn value_into(&self, states: &[BodyState], c: f64, acc: &mut f64) {
         match *self {
             Row::Coincident { axis, i, si, j, sj } => {
-                let (bi, bj) = (
-                    BodyState::cached(i, q, qd, trig),
-                    BodyState::cached(j, q, qd, trig),
-                );
-                let e = if axis == 0 {
-                    Vector2::x()
-                } else {
-                    Vector2::y()
-                };
-                out.phi += c * e.dot(&(bj.point(sj) - bi.point(si)));
-                out.add(j, e * c, c * e.dot(&bj.dpoint_dphi(sj)));
-                out.add(i, -e * c, -c * e.dot(&bi.dpoint_dphi(si)));
-                out.bias += c * e.dot(&(bj.point_accel_bias(sj) - bi.point_accel_bias(si)));
+                let (bi, bj) = (state(states, i), state(states, j));
+                *acc += c * (bj.point(sj) - bi.point(si))[axis];
             }
             Row::Projection {
                 i,
@@ -119,24 +117,9 @@ impl Row {
                 sj,
                 offset,
             } => {
-                let (bi, bj) = (
-                    BodyState::cached(i, q, qd, trig),
-                    BodyState::cached(j, q, qd, trig),
-                );
-                let wv = bi.a * w;
-                let wd = perp(wv) * bi.omega; // d/dt (A_i w)
+                let (bi, bj) = (state(states, i), state(states, j));
                 let d = bj.point(sj) - bi.point(si);
-                let dd = bj.point_velocity(sj) - bi.point_velocity(si);
-                out.phi += c * (wv.dot(&d) - offset);
-                out.add(j, wv * c, c * wv.dot(&bj.dpoint_dphi(sj)));
-                out.add(
-                    i,
-                    -wv * c,
-                    c * (perp(wv).dot(&d) - wv.dot(&bi.dpoint_dphi(si))),
-                );
-                let dd_bias = bj.point_accel_bias(sj) - bi.point_accel_bias(si);
-                let wdd_bias = -wv * (bi.omega * bi.omega);
-                out.bias += c * (wdd_bias.dot(&d) + 2.0 * wd.dot(&dd) + wv.dot(&dd_bias));
+                *acc += c * ((bi.a * w).dot(&d) - offset);
             }
             Row::Angle {
                 i,
@@ -144,18 +127,91 @@ impl Row {
                 sigma,
                 offset,
             } => {
-                let (bi, bj) = (
-                    BodyState::cached(i, q, qd, trig),
-                    BodyState::cached(j, q, qd, trig),
-                );
-                out.phi += c * (sigma * (bj.phi - bi.phi) + offset);
-                out.add(j, Vector2::zeros(), c * sigma);
-                out.add(i, Vector2::zeros(), -c * sigma);
+                let (bi, bj) = (state(states, i), state(states, j));
+                *acc += c * (sigma * (bj.phi - bi.phi) + offset);
             }
-            Row::Constant(value) => out.phi += c * value,
+            Row::Constant(value) => *acc += c * value,
             Row::Sum(ref terms) => {
                 for (k, row) in terms {
-                    row.eval_into(q, qd, trig, c * k, out);
+                    row.value_into(states, c * k, acc);
+                }
+            }
+        }
+    }
+
+    /// Writes c × the row's φ_q entries at `out[*at..]`, advancing `at`.
+    pub fn jacobian_into(&self, states: &[BodyState], c: f64, out: &mut [f64], at: &mut usize) {
+        let mut put = |b: BodyRef, dr: Vector2<f64>, dphi: f64| {
+            if b.is_some() {
+                out[*at..*at + 3].copy_from_slice(&[dr.x, dr.y, dphi]);
+                *at += 3;
+            }
+        };
+        match *self {
+            Row::Coincident { axis, i, si, j, sj } => {
+                let (bi, bj) = (state(states, i), state(states, j));
+                let e = if axis == 0 {
+                    Vector2::x()
+                } else {
+                    Vector2::y()
+                };
+                put(j, e * c, c * e.dot(&bj.dpoint_dphi(sj)));
+                put(i, -e * c, -c * e.dot(&bi.dpoint_dphi(si)));
+            }
+            Row::Projection {
+                i, si, w, j, sj, ..
+            } => {
+                let (bi, bj) = (state(states, i), state(states, j));
+                let wv = bi.a * w;
+                let d = bj.point(sj) - bi.point(si);
+                put(j, wv * c, c * wv.dot(&bj.dpoint_dphi(sj)));
+                put(
+                    i,
+                    -wv * c,
+                    c * (perp(wv).dot(&d) - wv.dot(&bi.dpoint_dphi(si))),
+                );
+            }
+            Row::Angle { i, j, sigma, .. } => {
+                put(j, Vector2::zeros(), c * sigma);
+                put(i, Vector2::zeros(), -c * sigma);
+            }
+            Row::Constant(_) => {}
+            Row::Sum(ref terms) => {
+                for (k, row) in terms {
+                    row.jacobian_into(states, c * k, out, at);
+                }
+            }
+        }
+    }
+
+    /// Adds c × the row's φ̇_q q̇ to `acc`.
+    pub fn bias_into(&self, states: &[BodyState], c: f64, acc: &mut f64) {
+        match *self {
+            Row::Coincident { axis, i, si, j, sj } => {
+                let (bi, bj) = (state(states, i), state(states, j));
+                let e = if axis == 0 {
+                    Vector2::x()
+                } else {
+                    Vector2::y()
+                };
+                *acc += c * e.dot(&(bj.point_accel_bias(sj) - bi.point_accel_bias(si)));
+            }
+            Row::Projection {
+                i, si, w, j, sj, ..
+            } => {
+                let (bi, bj) = (state(states, i), state(states, j));
+                let wv = bi.a * w;
+                let wd = perp(wv) * bi.omega;
+                let d = bj.point(sj) - bi.point(si);
+                let dd = bj.point_velocity(sj) - bi.point_velocity(si);
+                let dd_bias = bj.point_accel_bias(sj) - bi.point_accel_bias(si);
+                let wdd_bias = -wv * (bi.omega * bi.omega);
+                *acc += c * (wdd_bias.dot(&d) + 2.0 * wd.dot(&dd) + wv.dot(&dd_bias));
+            }
+            Row::Angle { .. } | Row::Constant(_) => {}
+            Row::Sum(ref terms) => {
+                for (k, row) in terms {
+                    row.bias_into(states, c * k, acc);
                 }
             }
         }

@@ -3,7 +3,7 @@
 use super::body::{cross, perp, rot, BodyRef, BodyState};
 use super::{PlanarJoint, PlanarModel};
 use crate::constraints::{
-    ConstraintEval, DriverRow, FrictionGeometry, LinkMotion, Model, RowRange,
+    ConstraintEval, DriverRow, EvalParts, FrictionGeometry, Jacobian, LinkMotion, Model, RowRange,
 };
 use crate::friction::LoadLaw;
 use crate::model::{JointId, JointKind, LinkId};
@@ -100,6 +100,22 @@ impl PlanarModel {
 
 type SparseOut = Vec<(usize, f64)>;
 
+impl PlanarModel {
+    /// Gives `jac` the rows' pattern (the same at every configuration) unless it has it already,
+    /// so that an evaluation only writes the values.
+    fn jacobian_pattern(&self, jac: &mut Jacobian) {
+        if jac.nrows() == self.rows.len() && jac.ncols == self.nv() {
+            return;
+        }
+        *jac = Jacobian::new(self.nv());
+        for eq in &self.rows {
+            eq.columns_into(&mut jac.col);
+            jac.end_row();
+        }
+        jac.val.resize(jac.col.len(), 0.0);
+    }
+}
+
 impl Model for PlanarModel {
     fn name(&self) -> &'static str {
         "planar"
@@ -133,26 +149,42 @@ impl Model for PlanarModel {
     }
 
     fn eval(&self, q: &[f64], v: &[f64], out: &mut ConstraintEval) {
-        out.jac.clear();
-        let mut row = std::mem::take(&mut out.row);
-        let mut trig = std::mem::take(&mut out.work);
-        trig.clear();
-        for b in 0..self.bodies.len() {
-            let (s, c) = q[3 * b + 2].sin_cos();
-            trig.push(c);
-            trig.push(s);
-        }
-        for (r, eq) in self.rows.iter().enumerate() {
-            eq.eval(q, v, &trig, &mut row);
-            out.phi[r] = row.phi;
-            out.bias[r] = row.bias;
-            for &(c, val) in &row.jac {
-                out.jac.push(c, val);
+        self.eval_parts(q, v, EvalParts::ALL, out);
+    }
+
+    fn eval_parts(&self, q: &[f64], v: &[f64], parts: EvalParts, out: &mut ConstraintEval) {
+        let mut states = std::mem::take(&mut out.bodies);
+        if states.len() == self.bodies.len() {
+            for (b, st) in states.iter_mut().enumerate() {
+                st.update(b, q, v);
             }
-            out.jac.end_row();
+        } else {
+            states.clear();
+            states.extend((0..self.bodies.len()).map(|b| BodyState::of(Some(b), q, v)));
         }
-        out.row = row;
-        out.work = trig;
+        if parts.phi {
+            for (r, eq) in self.rows.iter().enumerate() {
+                let mut phi = 0.0;
+                eq.value_into(&states, 1.0, &mut phi);
+                out.phi[r] = phi;
+            }
+        }
+        if parts.jacobian {
+            self.jacobian_pattern(&mut out.jac);
+            let mut at = 0;
+            for eq in &self.rows {
+                eq.jacobian_into(&states, 1.0, &mut out.jac.val, &mut at);
+            }
+            assert_eq!(at, out.jac.val.len(), "the rows' pattern");
+        }
+        if parts.bias {
+            for (r, eq) in self.rows.iter().enumerate() {
+                let mut bias = 0.0;
+                eq.bias_into(&states, 1.0, &mut bias);
+                out.bias[r] = bias;
+            }
+        }
+        out.bodies = states;
     }
 
     fn integrate(&self, q: &mut [f64], dv: &[f64], scale: f64) {

@@ -13,7 +13,7 @@ mod eval;
 
 pub use body::{perp, rot, BodyRef, BodyState};
 pub use build::{build, detect_plane, NotPlanar};
-pub use equations::{Coordinate, Row, RowValue};
+pub use equations::{Coordinate, Row};
 
 use super::{DriverRow, RowRange};
 use crate::model::{JointId, JointKind, LinkId};
