@@ -114,3 +114,47 @@ fn slider_crank_closes_its_loop_at_every_sample() {
         assert!(piston.y.abs() < 1e-12);
     }
 }
+
+/// The position solve starts with chord steps from the last sample's factorisation of φ_q
+/// (one factorisation per sample instead of two): it must land on the solution Newton finds from
+/// the same prediction, to the position tolerance, and so give the same rates and the same drive
+/// effort. Short steps (the chord path), long steps (chord steps rejected for Newton, or the
+/// continuation), and a four-bar.
+#[test]
+fn chord_steps_reach_the_newton_solution() {
+    for (urdf, step, steps) in [
+        ("robots/slider_crank.urdf", 0.087, 72),
+        ("robots/slider_crank.urdf", 0.6, 12),
+        ("robots/four_bar.urdf", 0.087, 72),
+        ("robots/four_bar.urdf", 0.5, 13),
+    ] {
+        let s = scene(urdf, "crank_joint", 150.0, 0.2, step, steps);
+        let mut chord = Analysis::new(&s);
+        let mut newton = Analysis::new(&s);
+        newton.kin.without_chord();
+        let l = s.model.length_scale();
+        for k in 0..steps {
+            let a = chord.sample(k, &Options::default()).unwrap();
+            let b = newton.sample(k, &Options::default()).unwrap();
+            let what = format!("{urdf}, step {step}, sample {k}");
+            for i in 0..s.model.nv() {
+                let scale = if s.model.velocity_is_angular(i) {
+                    1.0
+                } else {
+                    l
+                };
+                let dq = (chord.kin.q[i] - newton.kin.q[i]).abs() / scale;
+                assert!(dq < 1e-12, "{what}: q[{i}] differs by {dq:e}");
+            }
+            let close = |x: &[f64], y: &[f64], what: &str| {
+                let m = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (u, v) in x.iter().zip(y) {
+                    assert!((u - v).abs() <= 1e-11 * m, "{what}: {u} against {v}");
+                }
+            };
+            close(chord.kin.v.as_slice(), newton.kin.v.as_slice(), &what);
+            close(chord.kin.vdot.as_slice(), newton.kin.vdot.as_slice(), &what);
+            close(a.lambda.as_slice(), b.lambda.as_slice(), &what);
+        }
+    }
+}

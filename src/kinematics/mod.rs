@@ -80,6 +80,15 @@ pub struct Kinematics {
     /// until there are two), for the third-order term of [`Self::predict`].
     vdot_before: DVector<f64>,
     dt_before: f64,
+    /// `lu` holds the factorisation of φ_q at the last position solved, for the chord steps that
+    /// start the next [`Self::solve_position`].
+    lu_at_solution: bool,
+    /// Whether [`Self::solve_position`] starts with chord steps (see [`Self::without_chord`]).
+    chord: bool,
+    /// [`Model::row_is_angle`] of every row and [`Model::velocity_is_angular`] of every velocity
+    /// coordinate, asked once: the scale-free norms run at every Newton step.
+    angle_rows: Vec<bool>,
+    angular_velocities: Vec<bool>,
 }
 
 /// Why the position problem has no solution near the guess.
@@ -102,6 +111,10 @@ pub const SINGULAR_PIVOT_RATIO: f64 = 1e-12;
 const MAX_NEWTON: usize = 50;
 /// Scale-free tolerance on the constraint residual (lengths over the length scale, angles in rad).
 const POSITION_TOL: f64 = 1e-13;
+/// At most this many chord steps with the last solution's factorisation start a position solve.
+const MAX_CHORD: usize = 4;
+/// A chord step must cut the residual by this factor at least, or Newton takes over.
+const CHORD_CONTRACTION: f64 = 0.1;
 
 impl Kinematics {
     /// Scratch for `model`, starting at its URDF configuration `q0`.
@@ -131,6 +144,10 @@ impl Kinematics {
             correction: 0.0,
             vdot_before: DVector::zeros(nv),
             dt_before: 0.0,
+            lu_at_solution: false,
+            chord: true,
+            angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
+            angular_velocities: (0..nv).map(|i| model.velocity_is_angular(i)).collect(),
         }
     }
 
@@ -139,7 +156,14 @@ impl Kinematics {
     pub fn without_tree(&mut self) {
         if matches!(self.lu, Factorization::Tree(_)) {
             self.lu = Factorization::for_size(self.eval.jac.ncols);
+            self.lu_at_solution = false;
         }
+    }
+
+    /// Starts every position solve with Newton rather than with chord steps from the last
+    /// solution's factorisation: for comparing the two starts.
+    pub fn without_chord(&mut self) {
+        self.chord = false;
     }
 
     /// φ − target into `self.step`.
@@ -154,10 +178,13 @@ impl Kinematics {
     fn scaled_residual(&mut self, model: &dyn Model, targets: &DriveTargets) -> f64 {
         self.residual_into_step(model, targets);
         let l = self.length_scale;
-        (0..model.m()).fold(0.0f64, |r, k| {
-            let v = self.step[k].abs();
-            r.max(if model.row_is_angle(k) { v } else { v / l })
-        })
+        self.step
+            .iter()
+            .zip(&self.angle_rows)
+            .fold(0.0f64, |r, (v, &angle)| {
+                let v = v.abs();
+                r.max(if angle { v } else { v / l })
+            })
     }
 
     fn factor(&mut self) -> Result<(), AssemblyFailure> {
@@ -215,8 +242,10 @@ impl Kinematics {
     /// the solution.
     ///
     /// The trial points of a step are checked on φ alone; φ_q is evaluated only where it is
-    /// factorised (the points a full Newton step starts from, and the solution), which is all
-    /// the steps and the rates need.
+    /// factorised. Along a trajectory the solve starts with chord steps (see
+    /// [`Self::chord_steps`]), which usually converge without a factorisation of their own, so
+    /// that a sample costs one factorisation, the one at the solution that the rates and the
+    /// dynamics need.
     pub fn solve_position(
         &mut self,
         model: &dyn Model,
@@ -226,13 +255,15 @@ impl Kinematics {
             model.m() >= model.nv(),
             "every freedom is driven (checked by the scene)"
         );
-        let l = self.length_scale;
+        // Cleared until a factorisation at a solution is in place again (a failed one is not).
+        let chord = std::mem::replace(&mut self.lu_at_solution, false) && self.chord;
         // A fully driven tree: forward kinematics satisfies the constraints at once (checked).
         if let Some(tree) = self.lu.tree() {
             if model.tree_positions(tree.blocks(), self.q.as_mut_slice(), &targets.position) {
                 self.eval_at_q(model, EvalParts::PHI);
                 if self.scaled_residual(model, targets) <= POSITION_TOL {
                     self.factor_at_q(model)?;
+                    self.lu_at_solution = true;
                     return Ok(0);
                 }
             }
@@ -240,15 +271,19 @@ impl Kinematics {
         self.eval_at_q(model, EvalParts::PHI);
         let mut res = self.scaled_residual(model, targets);
         self.correction = 0.0;
-        // `current`: the LU is of φ_q at the current q. After a full step that cut the residual by
-        // 1e3 or more, the next step reuses the LU (a chord step: the Jacobian has hardly changed);
-        // the converged configuration always gets its own factorisation, which the rates need.
-        let (mut current, mut reuse) = (false, false);
-        for it in 0..MAX_NEWTON {
+        let first = if chord {
+            self.chord_steps(model, targets, &mut res)
+        } else {
+            0
+        };
+        // After a full step that cut the residual by 1e3 or more, the next step reuses the LU (a
+        // chord step: the Jacobian has hardly changed); the converged configuration always gets
+        // its own factorisation, which the rates need.
+        let mut reuse = false;
+        for it in first..MAX_NEWTON {
             if res <= POSITION_TOL {
-                if !current {
-                    self.factor_at_q(model)?;
-                }
+                self.factor_at_q(model)?;
+                self.lu_at_solution = true;
                 return Ok(it);
             }
             if !reuse {
@@ -257,13 +292,7 @@ impl Kinematics {
             self.residual_into_step(model, targets);
             self.solve_rows_from_step();
             // Limit the step: at most 0.5 rad in any angle, half the length scale in any position.
-            let biggest = self.dq.iter().enumerate().fold(0.0f64, |b, (k, v)| {
-                b.max(if model.velocity_is_angular(k) {
-                    v.abs() / 0.5
-                } else {
-                    v.abs() / (0.5 * l)
-                })
-            });
+            let biggest = self.step_over_limit();
             let mut alpha = if biggest > 1.0 { 1.0 / biggest } else { 1.0 };
             self.q_old.copy_from(&self.q);
             loop {
@@ -279,13 +308,64 @@ impl Kinematics {
                 }
                 alpha *= 0.5;
             }
-            current = false;
         }
         if res <= POSITION_TOL * 1e3 {
             self.factor_at_q(model)?;
+            self.lu_at_solution = true;
             return Ok(MAX_NEWTON);
         }
         Err(AssemblyFailure::NoConvergence { residual: res })
+    }
+
+    /// Chord steps from `q` with the factorisation of φ_q at the last solution, while each cuts
+    /// the residual `res` by [`CHORD_CONTRACTION`] or more, at most [`MAX_CHORD`] of them; returns
+    /// how many were taken. Along a trajectory the last solution is one sample back and its φ_q
+    /// is close to the one here: on the shipped slider-crank a chord step cuts the residual of the
+    /// prediction about 300-fold, so that two or three steps reach the tolerance, which costs less
+    /// than the factorisation a Newton step would need first. A step that contracts less (a
+    /// stale factorisation, a long move, a singular position near) is undone, and Newton goes on
+    /// from where the chord steps got to; the solution they reach is the same, φ(q) = target to
+    /// the tolerance, and it gets its own factorisation.
+    fn chord_steps(&mut self, model: &dyn Model, targets: &DriveTargets, res: &mut f64) -> usize {
+        let mut taken = 0;
+        while *res > POSITION_TOL && taken < MAX_CHORD {
+            self.residual_into_step(model, targets);
+            self.solve_rows_from_step();
+            let biggest = self.step_over_limit();
+            // (NaN included: a broken factorisation.)
+            if biggest.is_nan() || biggest > 1.0 {
+                break;
+            }
+            self.q_old.copy_from(&self.q);
+            model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), -1.0);
+            self.eval_at_q(model, EvalParts::PHI);
+            let new_res = self.scaled_residual(model, targets);
+            if new_res.is_nan() || new_res > CHORD_CONTRACTION * *res {
+                self.q.copy_from(&self.q_old);
+                self.eval_at_q(model, EvalParts::PHI);
+                break;
+            }
+            self.correction += 0.5 * biggest;
+            *res = new_res;
+            taken += 1;
+        }
+        taken
+    }
+
+    /// The largest component of the step `dq` over its limit: 0.5 rad in any angle, half the
+    /// length scale in any position.
+    fn step_over_limit(&self) -> f64 {
+        let l = self.length_scale;
+        self.dq
+            .iter()
+            .zip(&self.angular_velocities)
+            .fold(0.0f64, |b, (v, &angular)| {
+                b.max(if angular {
+                    v.abs() / 0.5
+                } else {
+                    v.abs() / (0.5 * l)
+                })
+            })
     }
 
     /// Brings `parts` of the constraint terms at `q` (with zero velocities) up to date.
@@ -356,12 +436,19 @@ impl Kinematics {
     /// Largest component of a velocity-space vector, angles as they are and lengths over the length
     /// scale.
     pub fn scaled_norm(&self, model: &dyn Model, dv: &DVector<f64>) -> f64 {
-        dv.iter().enumerate().fold(0.0f64, |b, (k, v)| {
-            b.max(if model.velocity_is_angular(k) {
-                v.abs()
-            } else {
-                v.abs() / self.length_scale
+        debug_assert_eq!(
+            model.nv(),
+            self.angular_velocities.len(),
+            "the model of `self`"
+        );
+        dv.iter()
+            .zip(&self.angular_velocities)
+            .fold(0.0f64, |b, (v, &angular)| {
+                b.max(if angular {
+                    v.abs()
+                } else {
+                    v.abs() / self.length_scale
+                })
             })
-        })
     }
 }

@@ -291,10 +291,12 @@ impl Coordinate {
                 sigma,
                 offset,
             } => {
-                let (bi, bj) = (BodyState::of(i, q, qd), BodyState::of(j, q, qd));
+                // The angles and rates alone (no rotation matrices: the hot loop asks this for
+                // every joint at every sample).
+                let angle = |b: BodyRef, x: &[f64]| b.map_or(0.0, |b| x[3 * b + 2]);
                 (
-                    offset + sigma * (bj.phi - bi.phi),
-                    sigma * (bj.omega - bi.omega),
+                    offset + sigma * (angle(j, q) - angle(i, q)),
+                    sigma * (angle(j, qd) - angle(i, qd)),
                 )
             }
             Coordinate::Slide {

@@ -27,10 +27,16 @@ impl PlanarModel {
         let mut at_point = |body: usize, sign: f64| {
             let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
             for k in 0..rows.len {
-                let r = rows.start + k;
-                let fx = -eval.jac.get(r, 3 * body);
-                let fy = -eval.jac.get(r, 3 * body + 1);
-                let mz = -eval.jac.get(r, 3 * body + 2);
+                // The row's entries in the body's three columns, summed (as `Jacobian::get`
+                // does) in one pass over the row.
+                let mut g = [0.0; 3];
+                let (cols, vals) = eval.jac.row(rows.start + k);
+                for (&c, &v) in cols.iter().zip(vals) {
+                    if let Some(e) = c.checked_sub(3 * body).and_then(|e| g.get_mut(e)) {
+                        *e += v;
+                    }
+                }
+                let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
                 w[(0, k)] = sign * fx;
                 w[(1, k)] = sign * fy;
                 w[(2, k)] = sign * (mz - cross(d, Vector2::new(fx, fy)));
