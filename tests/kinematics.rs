@@ -158,3 +158,51 @@ fn chord_steps_reach_the_newton_solution() {
         }
     }
 }
+
+/// The prediction that starts each sample's position solve ([`Kinematics::predict`]): on the
+/// planar slider-crank at 5° steps, from the third sample on (fifth order, with two samples of
+/// history) it lands within 2e-8 of the solution (scale-free; 6e-9 observed), over a thousand
+/// times closer than the second-order prediction without history (3e-5), so that two chord
+/// steps close the loop.
+#[test]
+fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
+    let speed = 150.0;
+    let step = 5f64.to_radians();
+    let s = scene(
+        "robots/slider_crank.urdf",
+        "crank_joint",
+        speed,
+        0.2,
+        step,
+        40,
+    );
+    let model = s.model.as_ref();
+    let l = model.length_scale();
+    let mut a = Analysis::new(&s);
+    let (mut fifth, mut second) = (0.0f64, 0.0f64);
+    let error = |x: &nalgebra::DVector<f64>, y: &nalgebra::DVector<f64>| {
+        (0..model.nv()).fold(0.0f64, |m, i| {
+            let scale = if model.velocity_is_angular(i) { 1.0 } else { l };
+            m.max((x[i] - y[i]).abs() / scale)
+        })
+    };
+    for k in 0..40 {
+        // The solution of sample k − 1 with the history before it.
+        let mut ahead = a.kin.clone();
+        a.sample(k, &Options::default()).unwrap();
+        if k < 3 {
+            continue;
+        }
+        let mut plain = ahead.clone();
+        ahead.predict(model, step / speed);
+        plain.forget_predictor();
+        plain.predict(model, step / speed);
+        fifth = fifth.max(error(&ahead.q, &a.kin.q));
+        second = second.max(error(&plain.q, &a.kin.q));
+    }
+    assert!(fifth < 2e-8, "prediction off by {fifth:e}");
+    assert!(
+        fifth < 1e-3 * second,
+        "{fifth:e} against {second:e} at second order"
+    );
+}

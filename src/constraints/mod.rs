@@ -167,6 +167,12 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     }
     /// q ← q ⊕ (scale·dv): a step along velocity coordinates.
     fn integrate(&self, q: &mut [f64], dv: &[f64], scale: f64);
+    /// Whether positions are a vector space, the velocities their derivatives and
+    /// [`Model::integrate`] plain addition (planar coordinates; not quaternions), so that
+    /// differences of positions are velocity-space vectors. False by default.
+    fn positions_are_vectors(&self) -> bool {
+        false
+    }
     /// Position and rate of a revolute, continuous or prismatic joint.
     fn joint_coordinate(&self, joint: JointId, q: &[f64], v: &[f64]) -> Option<(f64, f64)>;
     /// The reaction of the parent on the child at the child's joint point, world frame, from the

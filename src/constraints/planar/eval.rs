@@ -7,7 +7,7 @@ use crate::constraints::{
 };
 use crate::friction::LoadLaw;
 use crate::model::{JointId, JointKind, LinkId};
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 impl PlanarModel {
     /// The linear map from the joint's multipliers to its reaction (parent on child) at the child's
@@ -22,7 +22,7 @@ impl PlanarModel {
         let rows = joint.rows;
         assert!(rows.len <= 3, "a planar joint has at most three rows");
         let mut w = Matrix3::zeros();
-        let p = self.point(joint.child, joint.sc, q);
+        let p = self.point_at(joint.child, joint.sc, q, eval);
         // The generalized force of the rows on a body is −φ_qᵀλ; reduce it to the joint point.
         let mut at_point = |body: usize, sign: f64| {
             let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
@@ -55,6 +55,36 @@ impl PlanarModel {
         match body {
             None => s,
             Some(b) => Vector2::new(q[3 * b], q[3 * b + 1]) + rot(q[3 * b + 2]) * s,
+        }
+    }
+
+    /// [`Self::point`] with the body's rotation taken from the evaluation at `q` when it has it
+    /// (the same angle, bit for bit), to save the sine and cosine in the per-sample friction
+    /// geometry.
+    fn point_at(
+        &self,
+        body: BodyRef,
+        s: Vector2<f64>,
+        q: &[f64],
+        eval: &ConstraintEval,
+    ) -> Vector2<f64> {
+        match body {
+            None => s,
+            Some(b) => Vector2::new(q[3 * b], q[3 * b + 1]) + Self::rotation(b, q, eval) * s,
+        }
+    }
+
+    /// A(φ) of body `b` at `q` (the identity for the ground), from the evaluation's body states
+    /// when they are at the same angle.
+    fn rotation_at(body: BodyRef, q: &[f64], eval: &ConstraintEval) -> Matrix2<f64> {
+        body.map_or(Matrix2::identity(), |b| Self::rotation(b, q, eval))
+    }
+
+    fn rotation(b: usize, q: &[f64], eval: &ConstraintEval) -> Matrix2<f64> {
+        let phi = q[3 * b + 2];
+        match eval.bodies.get(b) {
+            Some(st) if st.phi.to_bits() == phi.to_bits() => st.a,
+            _ => rot(phi),
         }
     }
 
@@ -199,6 +229,10 @@ impl Model for PlanarModel {
         }
     }
 
+    fn positions_are_vectors(&self) -> bool {
+        true
+    }
+
     fn joint_coordinate(&self, joint: JointId, q: &[f64], v: &[f64]) -> Option<(f64, f64)> {
         self.joints[joint].coordinate.map(|c| c.value(q, v))
     }
@@ -240,8 +274,8 @@ impl Model for PlanarModel {
         // Unit friction on the child along/about the axis, and its reaction on the parent.
         match pj.kind {
             JointKind::Prismatic => {
-                let u = BodyState::at(pj.parent, q).a * pj.u;
-                let p = self.point(pj.child, pj.sc, q);
+                let u = Self::rotation_at(pj.parent, q, eval) * pj.u;
+                let p = self.point_at(pj.child, pj.sc, q, eval);
                 Self::add_force_at_point(pj.child, p, u, q, &mut out.dir);
                 Self::add_force_at_point(pj.parent, p, -u, q, &mut out.dir);
             }
@@ -258,7 +292,7 @@ impl Model for PlanarModel {
         let w = self.reaction_map(pj, q, eval);
         match law {
             LoadLaw::Guide { .. } => {
-                let normal = perp(BodyState::at(pj.parent, q).a * pj.u);
+                let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
                     out.load[0].push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
                     out.load[1].push((c, w[(2, k)]));
