@@ -102,12 +102,30 @@ impl Row {
         }
     }
 
-    /// Adds c·φ of the row to `acc`.
+    /// Adds c·φ of the row to `acc`. Inlined into the evaluation's loop over the rows (a
+    /// sum of rows, rare, goes through a call): φ alone is what a chord step asks for.
+    #[inline]
     pub fn value_into(&self, states: &[BodyState], c: f64, acc: &mut f64) {
+        match self {
+            Row::Sum(terms) => Self::sum_value_into(terms, states, c, acc),
+            _ => *acc += c * self.term_value(states),
+        }
+    }
+
+    #[inline(never)]
+    fn sum_value_into(terms: &[(f64, Row)], states: &[BodyState], c: f64, acc: &mut f64) {
+        for (k, row) in terms {
+            row.value_into(states, c * k, acc);
+        }
+    }
+
+    /// φ of a row that is not a sum (0 for a sum).
+    #[inline(always)]
+    fn term_value(&self, states: &[BodyState]) -> f64 {
         match *self {
             Row::Coincident { axis, i, si, j, sj } => {
                 let (bi, bj) = (state(states, i), state(states, j));
-                *acc += c * (bj.point(sj) - bi.point(si))[axis];
+                (bj.point(sj) - bi.point(si))[axis]
             }
             Row::Projection {
                 i,
@@ -119,7 +137,7 @@ impl Row {
             } => {
                 let (bi, bj) = (state(states, i), state(states, j));
                 let d = bj.point(sj) - bi.point(si);
-                *acc += c * ((bi.a * w).dot(&d) - offset);
+                (bi.a * w).dot(&d) - offset
             }
             Row::Angle {
                 i,
@@ -128,14 +146,10 @@ impl Row {
                 offset,
             } => {
                 let (bi, bj) = (state(states, i), state(states, j));
-                *acc += c * (sigma * (bj.phi - bi.phi) + offset);
+                sigma * (bj.phi - bi.phi) + offset
             }
-            Row::Constant(value) => *acc += c * value,
-            Row::Sum(ref terms) => {
-                for (k, row) in terms {
-                    row.value_into(states, c * k, acc);
-                }
-            }
+            Row::Constant(value) => value,
+            Row::Sum(_) => 0.0,
         }
     }
 
