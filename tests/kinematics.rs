@@ -114,3 +114,95 @@ fn slider_crank_closes_its_loop_at_every_sample() {
         assert!(piston.y.abs() < 1e-12);
     }
 }
+
+/// The position solve starts with chord steps from the last sample's factorisation of φ_q
+/// (one factorisation per sample instead of two): it must land on the solution Newton finds from
+/// the same prediction, to the position tolerance, and so give the same rates and the same drive
+/// effort. Short steps (the chord path), long steps (chord steps rejected for Newton, or the
+/// continuation), and a four-bar.
+#[test]
+fn chord_steps_reach_the_newton_solution() {
+    for (urdf, step, steps) in [
+        ("robots/slider_crank.urdf", 0.087, 72),
+        ("robots/slider_crank.urdf", 0.6, 12),
+        ("robots/four_bar.urdf", 0.087, 72),
+        ("robots/four_bar.urdf", 0.5, 13),
+    ] {
+        let s = scene(urdf, "crank_joint", 150.0, 0.2, step, steps);
+        let mut chord = Analysis::new(&s);
+        let mut newton = Analysis::new(&s);
+        newton.kin.without_chord();
+        let l = s.model.length_scale();
+        for k in 0..steps {
+            let a = chord.sample(k, &Options::default()).unwrap();
+            let b = newton.sample(k, &Options::default()).unwrap();
+            let what = format!("{urdf}, step {step}, sample {k}");
+            for i in 0..s.model.nv() {
+                let scale = if s.model.velocity_is_angular(i) {
+                    1.0
+                } else {
+                    l
+                };
+                let dq = (chord.kin.q[i] - newton.kin.q[i]).abs() / scale;
+                assert!(dq < 1e-12, "{what}: q[{i}] differs by {dq:e}");
+            }
+            let close = |x: &[f64], y: &[f64], what: &str| {
+                let m = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (u, v) in x.iter().zip(y) {
+                    assert!((u - v).abs() <= 1e-11 * m, "{what}: {u} against {v}");
+                }
+            };
+            close(chord.kin.v.as_slice(), newton.kin.v.as_slice(), &what);
+            close(chord.kin.vdot.as_slice(), newton.kin.vdot.as_slice(), &what);
+            close(a.lambda.as_slice(), b.lambda.as_slice(), &what);
+        }
+    }
+}
+
+/// The prediction that starts each sample's position solve ([`Kinematics::predict`]): on the
+/// planar slider-crank at 5° steps, from the third sample on (fifth order, with two samples of
+/// history) it lands within 2e-8 of the solution (scale-free; 6e-9 observed), over a thousand
+/// times closer than the second-order prediction without history (3e-5), so that two chord
+/// steps close the loop.
+#[test]
+fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
+    let speed = 150.0;
+    let step = 5f64.to_radians();
+    let s = scene(
+        "robots/slider_crank.urdf",
+        "crank_joint",
+        speed,
+        0.2,
+        step,
+        40,
+    );
+    let model = s.model.as_ref();
+    let l = model.length_scale();
+    let mut a = Analysis::new(&s);
+    let (mut fifth, mut second) = (0.0f64, 0.0f64);
+    let error = |x: &nalgebra::DVector<f64>, y: &nalgebra::DVector<f64>| {
+        (0..model.nv()).fold(0.0f64, |m, i| {
+            let scale = if model.velocity_is_angular(i) { 1.0 } else { l };
+            m.max((x[i] - y[i]).abs() / scale)
+        })
+    };
+    for k in 0..40 {
+        // The solution of sample k − 1 with the history before it.
+        let mut ahead = a.kin.clone();
+        a.sample(k, &Options::default()).unwrap();
+        if k < 3 {
+            continue;
+        }
+        let mut plain = ahead.clone();
+        ahead.predict(model, step / speed);
+        plain.forget_predictor();
+        plain.predict(model, step / speed);
+        fifth = fifth.max(error(&ahead.q, &a.kin.q));
+        second = second.max(error(&plain.q, &a.kin.q));
+    }
+    assert!(fifth < 2e-8, "prediction off by {fifth:e}");
+    assert!(
+        fifth < 1e-3 * second,
+        "{fifth:e} against {second:e} at second order"
+    );
+}

@@ -11,7 +11,7 @@
 //! multipliers are sought in the range of φ_q, λ = Q μ, which makes the dynamic equations
 //! Rᵀμ = … square again ([`Reduction`]). Without friction that is the minimum-norm λ.
 
-use crate::constraints::{ConstraintEval, Jacobian, Model, SparseVec};
+use crate::constraints::{ConstraintEval, EvalParts, Jacobian, Model, SparseVec};
 use crate::linalg::{Factorization, Lu};
 use nalgebra::{DMatrix, DVector};
 
@@ -80,6 +80,19 @@ pub struct Kinematics {
     /// until there are two), for the third-order term of [`Self::predict`].
     vdot_before: DVector<f64>,
     dt_before: f64,
+    /// The position and velocities of the sample before the last, for the fifth-order term of
+    /// [`Self::predict`] (models whose positions are vectors).
+    q_before: DVector<f64>,
+    v_before: DVector<f64>,
+    /// `lu` holds the factorisation of φ_q at the last position solved, for the chord steps that
+    /// start the next [`Self::solve_position`].
+    lu_at_solution: bool,
+    /// Whether [`Self::solve_position`] starts with chord steps (see [`Self::without_chord`]).
+    chord: bool,
+    /// [`Model::row_is_angle`] of every row and [`Model::velocity_is_angular`] of every velocity
+    /// coordinate, asked once: the scale-free norms run at every Newton step.
+    angle_rows: Vec<bool>,
+    angular_velocities: Vec<bool>,
 }
 
 /// Why the position problem has no solution near the guess.
@@ -102,6 +115,10 @@ pub const SINGULAR_PIVOT_RATIO: f64 = 1e-12;
 const MAX_NEWTON: usize = 50;
 /// Scale-free tolerance on the constraint residual (lengths over the length scale, angles in rad).
 const POSITION_TOL: f64 = 1e-13;
+/// At most this many chord steps with the last solution's factorisation start a position solve.
+const MAX_CHORD: usize = 4;
+/// A chord step must cut the residual by this factor at least, or Newton takes over.
+const CHORD_CONTRACTION: f64 = 0.1;
 
 impl Kinematics {
     /// Scratch for `model`, starting at its URDF configuration `q0`.
@@ -131,6 +148,12 @@ impl Kinematics {
             correction: 0.0,
             vdot_before: DVector::zeros(nv),
             dt_before: 0.0,
+            q_before: DVector::zeros(model.nq()),
+            v_before: DVector::zeros(nv),
+            lu_at_solution: false,
+            chord: true,
+            angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
+            angular_velocities: (0..nv).map(|i| model.velocity_is_angular(i)).collect(),
         }
     }
 
@@ -139,7 +162,14 @@ impl Kinematics {
     pub fn without_tree(&mut self) {
         if matches!(self.lu, Factorization::Tree(_)) {
             self.lu = Factorization::for_size(self.eval.jac.ncols);
+            self.lu_at_solution = false;
         }
+    }
+
+    /// Starts every position solve with Newton rather than with chord steps from the last
+    /// solution's factorisation: for comparing the two starts.
+    pub fn without_chord(&mut self) {
+        self.chord = false;
     }
 
     /// φ − target into `self.step`.
@@ -154,10 +184,13 @@ impl Kinematics {
     fn scaled_residual(&mut self, model: &dyn Model, targets: &DriveTargets) -> f64 {
         self.residual_into_step(model, targets);
         let l = self.length_scale;
-        (0..model.m()).fold(0.0f64, |r, k| {
-            let v = self.step[k].abs();
-            r.max(if model.row_is_angle(k) { v } else { v / l })
-        })
+        self.step
+            .iter()
+            .zip(&self.angle_rows)
+            .fold(0.0f64, |r, (v, &angle)| {
+                let v = v.abs();
+                r.max(if angle { v } else { v / l })
+            })
     }
 
     fn factor(&mut self) -> Result<(), AssemblyFailure> {
@@ -211,7 +244,14 @@ impl Kinematics {
     }
 
     /// Newton on φ(q) = target from the current `q`, with a step limit and backtracking so that it
-    /// stays on the branch nearest to the guess. Leaves φ_q factorised at the solution.
+    /// stays on the branch nearest to the guess. Leaves φ and φ_q evaluated and φ_q factorised at
+    /// the solution.
+    ///
+    /// The trial points of a step are checked on φ alone; φ_q is evaluated only where it is
+    /// factorised. Along a trajectory the solve starts with chord steps (see
+    /// [`Self::chord_steps`]), which usually converge without a factorisation of their own, so
+    /// that a sample costs one factorisation, the one at the solution that the rates and the
+    /// dynamics need.
     pub fn solve_position(
         &mut self,
         model: &dyn Model,
@@ -221,50 +261,50 @@ impl Kinematics {
             model.m() >= model.nv(),
             "every freedom is driven (checked by the scene)"
         );
-        let l = self.length_scale;
+        // Cleared until a factorisation at a solution is in place again (a failed one is not).
+        let chord = std::mem::replace(&mut self.lu_at_solution, false) && self.chord;
         // A fully driven tree: forward kinematics satisfies the constraints at once (checked).
         if let Some(tree) = self.lu.tree() {
             if model.tree_positions(tree.blocks(), self.q.as_mut_slice(), &targets.position) {
-                model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+                self.eval_at_q(model, EvalParts::PHI);
                 if self.scaled_residual(model, targets) <= POSITION_TOL {
-                    self.factor()?;
+                    self.factor_at_q(model)?;
+                    self.lu_at_solution = true;
                     return Ok(0);
                 }
             }
         }
-        model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+        self.eval_at_q(model, EvalParts::PHI);
         let mut res = self.scaled_residual(model, targets);
         self.correction = 0.0;
-        // `current`: the LU is of φ_q at the current q. After a full step that cut the residual by
-        // 1e3 or more, the next step reuses the LU (a chord step: the Jacobian has hardly changed);
-        // the converged configuration always gets its own factorisation, which the rates need.
-        let (mut current, mut reuse) = (false, false);
-        for it in 0..MAX_NEWTON {
+        let first = if chord {
+            self.chord_steps(model, targets, &mut res)
+        } else {
+            0
+        };
+        // After a full step that cut the residual by 1e3 or more, the next step reuses the LU (a
+        // chord step: the Jacobian has hardly changed); the converged configuration always gets
+        // its own factorisation, which the rates need.
+        let mut reuse = false;
+        for it in first..MAX_NEWTON {
             if res <= POSITION_TOL {
-                if !current {
-                    self.factor()?;
-                }
+                self.factor_at_q(model)?;
+                self.lu_at_solution = true;
                 return Ok(it);
             }
             if !reuse {
-                self.factor()?;
+                self.factor_at_q(model)?;
             }
             self.residual_into_step(model, targets);
             self.solve_rows_from_step();
             // Limit the step: at most 0.5 rad in any angle, half the length scale in any position.
-            let biggest = self.dq.iter().enumerate().fold(0.0f64, |b, (k, v)| {
-                b.max(if model.velocity_is_angular(k) {
-                    v.abs() / 0.5
-                } else {
-                    v.abs() / (0.5 * l)
-                })
-            });
+            let biggest = self.step_over_limit();
             let mut alpha = if biggest > 1.0 { 1.0 / biggest } else { 1.0 };
             self.q_old.copy_from(&self.q);
             loop {
                 self.q.copy_from(&self.q_old);
                 model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), -alpha);
-                model.eval(self.q.as_slice(), self.zero.as_slice(), &mut self.eval);
+                self.eval_at_q(model, EvalParts::PHI);
                 let new_res = self.scaled_residual(model, targets);
                 if new_res < res || alpha < 1e-4 {
                     self.correction += 0.5 * alpha * biggest;
@@ -274,17 +314,85 @@ impl Kinematics {
                 }
                 alpha *= 0.5;
             }
-            current = false;
         }
         if res <= POSITION_TOL * 1e3 {
-            self.factor()?;
+            self.factor_at_q(model)?;
+            self.lu_at_solution = true;
             return Ok(MAX_NEWTON);
         }
         Err(AssemblyFailure::NoConvergence { residual: res })
     }
 
-    /// Velocities (eq. 3) and accelerations (eq. 4) at the solved position. Re-evaluates the
-    /// constraint terms with v for γ; φ_q is already factorised by [`Self::solve_position`].
+    /// Chord steps from `q` with the factorisation of φ_q at the last solution, while each cuts
+    /// the residual `res` by [`CHORD_CONTRACTION`] or more, at most [`MAX_CHORD`] of them; returns
+    /// how many were taken. Along a trajectory the last solution is one sample back and its φ_q
+    /// is close to the one here: on the shipped slider-crank a chord step cuts the residual of the
+    /// prediction about 300-fold, so that two or three steps reach the tolerance, which costs less
+    /// than the factorisation a Newton step would need first. A step that contracts less (a
+    /// stale factorisation, a long move, a singular position near) is undone, and Newton goes on
+    /// from where the chord steps got to; the solution they reach is the same, φ(q) = target to
+    /// the tolerance, and it gets its own factorisation.
+    fn chord_steps(&mut self, model: &dyn Model, targets: &DriveTargets, res: &mut f64) -> usize {
+        let mut taken = 0;
+        while *res > POSITION_TOL && taken < MAX_CHORD {
+            self.residual_into_step(model, targets);
+            self.solve_rows_from_step();
+            let biggest = self.step_over_limit();
+            // (NaN included: a broken factorisation.)
+            if biggest.is_nan() || biggest > 1.0 {
+                break;
+            }
+            self.q_old.copy_from(&self.q);
+            model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), -1.0);
+            self.eval_at_q(model, EvalParts::PHI);
+            let new_res = self.scaled_residual(model, targets);
+            if new_res.is_nan() || new_res > CHORD_CONTRACTION * *res {
+                self.q.copy_from(&self.q_old);
+                self.eval_at_q(model, EvalParts::PHI);
+                break;
+            }
+            self.correction += 0.5 * biggest;
+            *res = new_res;
+            taken += 1;
+        }
+        taken
+    }
+
+    /// The largest component of the step `dq` over its limit: 0.5 rad in any angle, half the
+    /// length scale in any position.
+    fn step_over_limit(&self) -> f64 {
+        let l = self.length_scale;
+        self.dq
+            .iter()
+            .zip(&self.angular_velocities)
+            .fold(0.0f64, |b, (v, &angular)| {
+                b.max(if angular {
+                    v.abs() / 0.5
+                } else {
+                    v.abs() / (0.5 * l)
+                })
+            })
+    }
+
+    /// Brings `parts` of the constraint terms at `q` (with zero velocities) up to date.
+    fn eval_at_q(&mut self, model: &dyn Model, parts: EvalParts) {
+        model.eval_parts(
+            self.q.as_slice(),
+            self.zero.as_slice(),
+            parts,
+            &mut self.eval,
+        );
+    }
+
+    /// Evaluates φ_q at `q`, whose φ is already evaluated, and factorises it.
+    fn factor_at_q(&mut self, model: &dyn Model) -> Result<(), AssemblyFailure> {
+        self.eval_at_q(model, EvalParts::JACOBIAN);
+        self.factor()
+    }
+
+    /// Velocities (eq. 3) and accelerations (eq. 4) at the solved position. Evaluates the bias
+    /// φ̇_q v for γ; φ and φ_q at the position are already evaluated and φ_q is factorised by
+    /// [`Self::solve_position`].
     pub fn solve_rates(&mut self, model: &dyn Model, targets: &DriveTargets) {
         self.step.fill(0.0);
         for (d, v) in model.drivers().iter().zip(&targets.velocity) {
@@ -292,7 +400,12 @@ impl Kinematics {
         }
         self.solve_rows_from_step();
         self.v.copy_from(&self.dq);
-        model.eval(self.q.as_slice(), self.v.as_slice(), &mut self.eval);
+        model.eval_parts(
+            self.q.as_slice(),
+            self.v.as_slice(),
+            EvalParts::BIAS,
+            &mut self.eval,
+        );
         self.step.copy_from(&self.eval.bias);
         self.step.neg_mut();
         for (d, a) in model.drivers().iter().zip(&targets.acceleration) {
@@ -302,22 +415,53 @@ impl Kinematics {
         self.vdot.copy_from(&self.dq);
     }
 
-    /// Taylor prediction of the next configuration, `dt` later: to third order, the jerk from the
-    /// last two samples' accelerations, so that the position Newton usually converges in one step.
-    /// Returns the size of the predicted move, measured as [`Self::correction`] is.
+    /// Taylor prediction of the next configuration, `dt` later, so that the position solve
+    /// starts close: to third order, the jerk from the last two samples' accelerations; where
+    /// positions are vectors ([`Model::positions_are_vectors`]) and the step is about the last
+    /// one, to fifth order, the quintic through position, velocity and acceleration at both
+    /// samples. On the shipped slider-crank the fifth order cuts the prediction's error about
+    /// 30-fold, which saves one of the three chord steps of [`Self::solve_position`]. Returns
+    /// the size of the predicted move, measured as [`Self::correction`] is.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
         self.dq.copy_from(&self.v);
         self.dq.axpy(0.5 * dt, &self.vdot, 1.0);
-        if self.dt_before > 0.0 {
+        let ratio = dt / self.dt_before;
+        if self.dt_before > 0.0 && model.positions_are_vectors() && (0.5..=2.0).contains(&ratio) {
+            self.add_quintic_terms(dt);
+        } else if self.dt_before > 0.0 {
             // + dt²/6 · (v̇ − v̇_before)/dt_before
             let c = dt * dt / (6.0 * self.dt_before);
             self.dq.axpy(c, &self.vdot, 1.0);
             self.dq.axpy(-c, &self.vdot_before, 1.0);
         }
-        model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), dt);
+        self.q_before.copy_from(&self.q);
+        self.v_before.copy_from(&self.v);
         self.vdot_before.copy_from(&self.vdot);
         self.dt_before = dt;
+        model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), dt);
         self.scaled_norm(model, &self.dq) * dt.abs()
+    }
+
+    /// Adds to the predicted rate `dq` (the move over `dt`) the cubic, quartic and quintic terms
+    /// of the polynomial p(τ) = q + vτ + aτ²/2 + c₃τ³ + c₄τ⁴ + c₅τ⁵ that also takes the position,
+    /// velocity and acceleration of the sample before, at τ = h = −dt_before. With yₖ = cₖhᵏ and
+    /// the misfits R₀ = q_b − (q + vh + ah²/2), R₁ = v_b − (v + ah), R₂ = a_b − a, the three
+    /// conditions at h are y₃ + y₄ + y₅ = R₀, 3y₃ + 4y₄ + 5y₅ = R₁h, 6y₃ + 12y₄ + 20y₅ = R₂h², and
+    /// the terms at τ = dt are Σ yₖ (dt/h)ᵏ.
+    fn add_quintic_terms(&mut self, dt: f64) {
+        let h = -self.dt_before;
+        let r = dt / h;
+        let (r3, r4, r5) = (r * r * r, r * r * r * r, r * r * r * r * r);
+        for i in 0..self.dq.len() {
+            let (q, v, a) = (self.q[i], self.v[i], self.vdot[i]);
+            let r0 = self.q_before[i] - (q + v * h + 0.5 * a * h * h);
+            let r1 = (self.v_before[i] - (v + a * h)) * h;
+            let r2 = (self.vdot_before[i] - a) * h * h;
+            let y3 = 10.0 * r0 - 4.0 * r1 + 0.5 * r2;
+            let y4 = -15.0 * r0 + 7.0 * r1 - r2;
+            let y5 = 6.0 * r0 - 3.0 * r1 + 0.5 * r2;
+            self.dq[i] += (y3 * r3 + y4 * r4 + y5 * r5) / dt;
+        }
     }
 
     /// Drops the acceleration history of [`Self::predict`]'s third-order term: the next prediction
@@ -329,12 +473,19 @@ impl Kinematics {
     /// Largest component of a velocity-space vector, angles as they are and lengths over the length
     /// scale.
     pub fn scaled_norm(&self, model: &dyn Model, dv: &DVector<f64>) -> f64 {
-        dv.iter().enumerate().fold(0.0f64, |b, (k, v)| {
-            b.max(if model.velocity_is_angular(k) {
-                v.abs()
-            } else {
-                v.abs() / self.length_scale
+        debug_assert_eq!(
+            model.nv(),
+            self.angular_velocities.len(),
+            "the model of `self`"
+        );
+        dv.iter()
+            .zip(&self.angular_velocities)
+            .fold(0.0f64, |b, (v, &angular)| {
+                b.max(if angular {
+                    v.abs()
+                } else {
+                    v.abs() / self.length_scale
+                })
             })
-        })
     }
 }

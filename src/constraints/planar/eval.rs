@@ -3,11 +3,11 @@
 use super::body::{cross, perp, rot, BodyRef, BodyState};
 use super::{PlanarJoint, PlanarModel};
 use crate::constraints::{
-    ConstraintEval, DriverRow, FrictionGeometry, LinkMotion, Model, RowRange,
+    ConstraintEval, DriverRow, EvalParts, FrictionGeometry, Jacobian, LinkMotion, Model, RowRange,
 };
 use crate::friction::LoadLaw;
 use crate::model::{JointId, JointKind, LinkId};
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 impl PlanarModel {
     /// The linear map from the joint's multipliers to its reaction (parent on child) at the child's
@@ -22,15 +22,21 @@ impl PlanarModel {
         let rows = joint.rows;
         assert!(rows.len <= 3, "a planar joint has at most three rows");
         let mut w = Matrix3::zeros();
-        let p = self.point(joint.child, joint.sc, q);
+        let p = self.point_at(joint.child, joint.sc, q, eval);
         // The generalized force of the rows on a body is −φ_qᵀλ; reduce it to the joint point.
         let mut at_point = |body: usize, sign: f64| {
             let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
             for k in 0..rows.len {
-                let r = rows.start + k;
-                let fx = -eval.jac.get(r, 3 * body);
-                let fy = -eval.jac.get(r, 3 * body + 1);
-                let mz = -eval.jac.get(r, 3 * body + 2);
+                // The row's entries in the body's three columns, summed (as `Jacobian::get`
+                // does) in one pass over the row.
+                let mut g = [0.0; 3];
+                let (cols, vals) = eval.jac.row(rows.start + k);
+                for (&c, &v) in cols.iter().zip(vals) {
+                    if let Some(e) = c.checked_sub(3 * body).and_then(|e| g.get_mut(e)) {
+                        *e += v;
+                    }
+                }
+                let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
                 w[(0, k)] = sign * fx;
                 w[(1, k)] = sign * fy;
                 w[(2, k)] = sign * (mz - cross(d, Vector2::new(fx, fy)));
@@ -49,6 +55,36 @@ impl PlanarModel {
         match body {
             None => s,
             Some(b) => Vector2::new(q[3 * b], q[3 * b + 1]) + rot(q[3 * b + 2]) * s,
+        }
+    }
+
+    /// [`Self::point`] with the body's rotation taken from the evaluation at `q` when it has it
+    /// (the same angle, bit for bit), to save the sine and cosine in the per-sample friction
+    /// geometry.
+    fn point_at(
+        &self,
+        body: BodyRef,
+        s: Vector2<f64>,
+        q: &[f64],
+        eval: &ConstraintEval,
+    ) -> Vector2<f64> {
+        match body {
+            None => s,
+            Some(b) => Vector2::new(q[3 * b], q[3 * b + 1]) + Self::rotation(b, q, eval) * s,
+        }
+    }
+
+    /// A(φ) of body `b` at `q` (the identity for the ground), from the evaluation's body states
+    /// when they are at the same angle.
+    fn rotation_at(body: BodyRef, q: &[f64], eval: &ConstraintEval) -> Matrix2<f64> {
+        body.map_or(Matrix2::identity(), |b| Self::rotation(b, q, eval))
+    }
+
+    fn rotation(b: usize, q: &[f64], eval: &ConstraintEval) -> Matrix2<f64> {
+        let phi = q[3 * b + 2];
+        match eval.bodies.get(b) {
+            Some(st) if st.phi.to_bits() == phi.to_bits() => st.a,
+            _ => rot(phi),
         }
     }
 
@@ -100,6 +136,22 @@ impl PlanarModel {
 
 type SparseOut = Vec<(usize, f64)>;
 
+impl PlanarModel {
+    /// Gives `jac` the rows' pattern (the same at every configuration) unless it has it already,
+    /// so that an evaluation only writes the values.
+    fn jacobian_pattern(&self, jac: &mut Jacobian) {
+        if jac.nrows() == self.rows.len() && jac.ncols == self.nv() {
+            return;
+        }
+        *jac = Jacobian::new(self.nv());
+        for eq in &self.rows {
+            eq.columns_into(&mut jac.col);
+            jac.end_row();
+        }
+        jac.val.resize(jac.col.len(), 0.0);
+    }
+}
+
 impl Model for PlanarModel {
     fn name(&self) -> &'static str {
         "planar"
@@ -133,32 +185,52 @@ impl Model for PlanarModel {
     }
 
     fn eval(&self, q: &[f64], v: &[f64], out: &mut ConstraintEval) {
-        out.jac.clear();
-        let mut row = std::mem::take(&mut out.row);
-        let mut trig = std::mem::take(&mut out.work);
-        trig.clear();
-        for b in 0..self.bodies.len() {
-            let (s, c) = q[3 * b + 2].sin_cos();
-            trig.push(c);
-            trig.push(s);
-        }
-        for (r, eq) in self.rows.iter().enumerate() {
-            eq.eval(q, v, &trig, &mut row);
-            out.phi[r] = row.phi;
-            out.bias[r] = row.bias;
-            for &(c, val) in &row.jac {
-                out.jac.push(c, val);
+        self.eval_parts(q, v, EvalParts::ALL, out);
+    }
+
+    fn eval_parts(&self, q: &[f64], v: &[f64], parts: EvalParts, out: &mut ConstraintEval) {
+        let mut states = std::mem::take(&mut out.bodies);
+        if states.len() == self.bodies.len() {
+            for (b, st) in states.iter_mut().enumerate() {
+                st.update(b, q, v);
             }
-            out.jac.end_row();
+        } else {
+            states.clear();
+            states.extend((0..self.bodies.len()).map(|b| BodyState::of(Some(b), q, v)));
         }
-        out.row = row;
-        out.work = trig;
+        if parts.phi {
+            for (r, eq) in self.rows.iter().enumerate() {
+                let mut phi = 0.0;
+                eq.value_into(&states, 1.0, &mut phi);
+                out.phi[r] = phi;
+            }
+        }
+        if parts.jacobian {
+            self.jacobian_pattern(&mut out.jac);
+            let mut at = 0;
+            for eq in &self.rows {
+                eq.jacobian_into(&states, 1.0, &mut out.jac.val, &mut at);
+            }
+            assert_eq!(at, out.jac.val.len(), "the rows' pattern");
+        }
+        if parts.bias {
+            for (r, eq) in self.rows.iter().enumerate() {
+                let mut bias = 0.0;
+                eq.bias_into(&states, 1.0, &mut bias);
+                out.bias[r] = bias;
+            }
+        }
+        out.bodies = states;
     }
 
     fn integrate(&self, q: &mut [f64], dv: &[f64], scale: f64) {
         for (qi, d) in q.iter_mut().zip(dv) {
             *qi += scale * d;
         }
+    }
+
+    fn positions_are_vectors(&self) -> bool {
+        true
     }
 
     fn joint_coordinate(&self, joint: JointId, q: &[f64], v: &[f64]) -> Option<(f64, f64)> {
@@ -202,8 +274,8 @@ impl Model for PlanarModel {
         // Unit friction on the child along/about the axis, and its reaction on the parent.
         match pj.kind {
             JointKind::Prismatic => {
-                let u = BodyState::at(pj.parent, q).a * pj.u;
-                let p = self.point(pj.child, pj.sc, q);
+                let u = Self::rotation_at(pj.parent, q, eval) * pj.u;
+                let p = self.point_at(pj.child, pj.sc, q, eval);
                 Self::add_force_at_point(pj.child, p, u, q, &mut out.dir);
                 Self::add_force_at_point(pj.parent, p, -u, q, &mut out.dir);
             }
@@ -220,7 +292,7 @@ impl Model for PlanarModel {
         let w = self.reaction_map(pj, q, eval);
         match law {
             LoadLaw::Guide { .. } => {
-                let normal = perp(BodyState::at(pj.parent, q).a * pj.u);
+                let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
                     out.load[0].push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
                     out.load[1].push((c, w[(2, k)]));
