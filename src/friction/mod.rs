@@ -69,7 +69,7 @@ impl LoadLaw {
     /// h(y).
     pub fn value(&self, y: &[f64]) -> f64 {
         match *self {
-            LoadLaw::Journal { arm } => arm * y[0].hypot(y[1]),
+            LoadLaw::Journal { arm } => arm * norm2(y[0], y[1]),
             LoadLaw::Guide { mu, reaction_arm } => match reaction_arm {
                 Some(a) => mu * y[0].abs().max(2.0 * y[1].abs() / a),
                 None => mu * y[0].abs(),
@@ -79,16 +79,16 @@ impl LoadLaw {
                 thrust_arm,
                 bending_arm,
             } => {
-                let bend = bending_arm.map_or(0.0, |b| 2.0 * y[3].hypot(y[4]) / b);
-                arm * (y[0].hypot(y[1]) + bend) + thrust_arm * y[2].abs()
+                let bend = bending_arm.map_or(0.0, |b| 2.0 * norm2(y[3], y[4]) / b);
+                arm * (norm2(y[0], y[1]) + bend) + thrust_arm * y[2].abs()
             }
             LoadLaw::Slider { mu, reaction_arm } => match reaction_arm {
                 Some(a) => {
                     let (k1, k2) = (y[3] / a, -y[2] / a);
                     let (n1, n2) = (0.5 * y[0], 0.5 * y[1]);
-                    mu * ((n1 + k1).hypot(n2 + k2) + (n1 - k1).hypot(n2 - k2))
+                    mu * (norm2(n1 + k1, n2 + k2) + norm2(n1 - k1, n2 - k2))
                 }
-                None => mu * y[0].hypot(y[1]),
+                None => mu * norm2(y[0], y[1]),
             },
             LoadLaw::Ball { arm } => arm * norm3(y[0], y[1], y[2]),
         }
@@ -100,7 +100,7 @@ impl LoadLaw {
         g[..self.load_dim()].fill(0.0);
         match *self {
             LoadLaw::Journal { arm } => {
-                let r = y[0].hypot(y[1]);
+                let r = norm2(y[0], y[1]);
                 if r > 0.0 {
                     g[0] = arm * y[0] / r;
                     g[1] = arm * y[1] / r;
@@ -118,14 +118,14 @@ impl LoadLaw {
                 thrust_arm,
                 bending_arm,
             } => {
-                let r = y[0].hypot(y[1]);
+                let r = norm2(y[0], y[1]);
                 if r > 0.0 {
                     g[0] = arm * y[0] / r;
                     g[1] = arm * y[1] / r;
                 }
                 g[2] = thrust_arm * sign0(y[2]);
                 if let Some(b) = bending_arm {
-                    let m = y[3].hypot(y[4]);
+                    let m = norm2(y[3], y[4]);
                     if m > 0.0 {
                         g[3] = arm * 2.0 / b * y[3] / m;
                         g[4] = arm * 2.0 / b * y[4] / m;
@@ -162,14 +162,33 @@ impl LoadLaw {
     }
 }
 
-/// Euclidean norm of a 3-vector given by components.
+/// ‖(a, b)‖: √(a² + b²) where the sum of squares is a normal finite number (every load a
+/// mechanism meets), else `hypot`, which guards against overflow and underflow. The two agree to
+/// about 1e-16 relative (sqrt is correctly rounded, the sum adds at most an ulp); `hypot` costs
+/// about eight times as much, and the laws are evaluated a dozen times a sample.
+#[inline]
+pub fn norm2(a: f64, b: f64) -> f64 {
+    let s = a * a + b * b;
+    if s > f64::MIN_POSITIVE && s < f64::MAX {
+        s.sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
+/// Euclidean norm of a 3-vector given by components (as [`norm2`]).
 fn norm3(a: f64, b: f64, c: f64) -> f64 {
-    a.hypot(b).hypot(c)
+    let s = a * a + b * b + c * c;
+    if s > f64::MIN_POSITIVE && s < f64::MAX {
+        s.sqrt()
+    } else {
+        a.hypot(b).hypot(c)
+    }
 }
 
 /// The unit vector of (a, b), or zero for the zero vector (the subgradient at a kink).
 fn unit2(a: f64, b: f64) -> [f64; 2] {
-    let n = a.hypot(b);
+    let n = norm2(a, b);
     if n > 0.0 {
         [a / n, b / n]
     } else {

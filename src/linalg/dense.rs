@@ -59,148 +59,225 @@ impl Lu {
             self.pivot_ratio = 1.0;
             return true;
         }
-        let a = self.lu.as_mut_slice();
-        debug_assert_eq!(a.len(), n * n);
-        // Equilibrate: rows, then columns, to unit max-norm (plain comparisons: no NaN care needed,
-        // a NaN fails the pivot test below). Written over whole columns, as selects rather than
-        // branches, so that the compiler vectorises them.
-        let rs = &mut self.row_scale;
-        rs.fill(0.0);
-        for col in a.chunks_exact(n) {
-            for (m, v) in rs.iter_mut().zip(col) {
-                let v = v.abs();
-                *m = if v > *m { v } else { *m };
-            }
-        }
-        for m in rs.iter_mut() {
-            *m = if *m > 0.0 { 1.0 / *m } else { 1.0 };
-        }
-        for (col, cs) in a.chunks_exact_mut(n).zip(self.col_scale.iter_mut()) {
-            let mut m = 0.0f64;
-            for (v, r) in col.iter_mut().zip(rs.iter()) {
-                *v *= r;
-                let x = v.abs();
-                m = if x > m { x } else { m };
-            }
-            let c = if m > 0.0 { 1.0 / m } else { 1.0 };
-            *cs = c;
-            for v in col.iter_mut() {
-                *v *= c;
-            }
-        }
-        for (k, p) in self.perm.iter_mut().enumerate() {
-            *p = k;
-        }
-        let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
-        for k in 0..n {
-            // Pivot: the largest entry of column k at or below the diagonal.
-            let (mut piv, mut best) = (k, a[k * n + k].abs());
-            for (i, v) in a[k * n + k + 1..(k + 1) * n].iter().enumerate() {
-                let v = v.abs();
-                if v > best {
-                    piv = k + 1 + i;
-                    best = v;
-                }
-            }
-            if best.is_nan() || best == 0.0 || best == f64::INFINITY {
-                self.pivot_ratio = 0.0;
-                return false;
-            }
-            pmin = pmin.min(best);
-            pmax = pmax.max(best);
-            if piv != k {
-                for col in a.chunks_exact_mut(n) {
-                    col.swap(k, piv);
-                }
-                self.perm.swap(k, piv);
-            }
-            // Multipliers in column k, then update the trailing columns (contiguous axpys).
-            let (left, right) = a.split_at_mut((k + 1) * n);
-            let colk = &mut left[k * n + k..k * n + n];
-            let inv = 1.0 / colk[0];
-            for v in &mut colk[1..] {
-                *v *= inv;
-            }
-            let colk = &colk[1..];
-            for col in right.chunks_exact_mut(n) {
-                let akj = col[k];
-                if akj != 0.0 {
-                    let tail = &mut col[k + 1..];
-                    for (x, l) in tail.iter_mut().zip(colk) {
-                        *x -= l * akj;
-                    }
-                }
-            }
-        }
-        self.pivot_ratio = pmin / pmax;
-        true
+        let (a, perm) = (self.lu.as_mut_slice(), &mut self.perm);
+        let (rs, cs) = (&mut self.row_scale, &mut self.col_scale);
+        let ratio = with_size!(n, factor_kernel(a, perm, rs, cs));
+        self.pivot_ratio = ratio.unwrap_or(0.0);
+        ratio.is_some()
     }
 
     /// Solves A x = b in place.
     pub fn solve(&mut self, b: &mut DVector<f64>) {
         let n = self.dim();
-        let a = self.lu.as_slice();
-        // L U = P R A C: (R A C) y = R b, x = C y.
-        for (t, &p) in self.tmp.iter_mut().zip(&self.perm) {
-            *t = b[p] * self.row_scale[p];
-        }
-        // Forward with unit L, column by column.
-        for j in 0..n {
-            let tj = self.tmp[j];
-            if tj != 0.0 {
-                let col = &a[j * n..(j + 1) * n];
-                for (t, l) in self.tmp[j + 1..].iter_mut().zip(&col[j + 1..]) {
-                    *t -= l * tj;
-                }
-            }
-        }
-        // Backward with U, column by column.
-        for j in (0..n).rev() {
-            let col = &a[j * n..(j + 1) * n];
-            let tj = self.tmp[j] / col[j];
-            self.tmp[j] = tj;
-            if tj != 0.0 {
-                for (t, u) in self.tmp[..j].iter_mut().zip(&col[..j]) {
-                    *t -= u * tj;
-                }
-            }
-        }
-        for ((x, t), c) in b.iter_mut().zip(&self.tmp).zip(&self.col_scale) {
-            *x = t * c;
-        }
+        let (a, perm, rs, cs) = (
+            self.lu.as_slice(),
+            &self.perm,
+            &self.row_scale,
+            &self.col_scale,
+        );
+        with_size!(
+            n,
+            solve_kernel(a, perm, rs, cs, &mut self.tmp, b.as_mut_slice())
+        );
     }
 
     /// Solves Aᵀ x = b in place.
     pub fn solve_transpose(&mut self, b: &mut DVector<f64>) {
         let n = self.dim();
-        let a = self.lu.as_slice();
-        // Aᵀ = C⁻¹ Uᵀ Lᵀ P R⁻¹: Uᵀ w = C b, Lᵀ z = w, x = R Pᵀ z.
-        for ((t, x), c) in self.tmp.iter_mut().zip(b.iter()).zip(&self.col_scale) {
-            *t = x * c;
+        let (a, perm, rs, cs) = (
+            self.lu.as_slice(),
+            &self.perm,
+            &self.row_scale,
+            &self.col_scale,
+        );
+        with_size!(
+            n,
+            solve_transpose_kernel(a, perm, rs, cs, &mut self.tmp, b.as_mut_slice())
+        );
+    }
+}
+
+/// Calls `kernel(n, args…)` with `n` a literal for the small sizes of the hot loop (a planar
+/// mechanism's φ_q is 3 per moving link), so that each kernel is compiled for its size: the loop
+/// bounds are constants, the bounds checks fold away and the short inner loops unroll (about half
+/// the instructions of the size-generic loops at n = 9, measured with callgrind). Every size runs
+/// the same arithmetic in the same order, so the results do not depend on the dispatch.
+macro_rules! with_size {
+    ($n:expr, $kernel:ident($($arg:expr),*)) => {
+        match $n {
+            1 => $kernel(1, $($arg),*),
+            2 => $kernel(2, $($arg),*),
+            3 => $kernel(3, $($arg),*),
+            4 => $kernel(4, $($arg),*),
+            5 => $kernel(5, $($arg),*),
+            6 => $kernel(6, $($arg),*),
+            7 => $kernel(7, $($arg),*),
+            8 => $kernel(8, $($arg),*),
+            9 => $kernel(9, $($arg),*),
+            10 => $kernel(10, $($arg),*),
+            11 => $kernel(11, $($arg),*),
+            12 => $kernel(12, $($arg),*),
+            n => $kernel(n, $($arg),*),
         }
-        // Uᵀ is lower triangular: row i of Uᵀ is column i of U (contiguous).
+    };
+}
+use with_size;
+
+/// Equilibrates the column-major n × n `a` (rows, then columns, to unit max-norm; the scales into
+/// `rs` and `cs`) and factorises it in place, P·R·A·C = L·U with partial pivoting (the row order in
+/// `perm`). Some(smallest / largest |pivot|), None for an exactly singular (or non-finite) matrix.
+///
+/// Max-norms by plain comparisons (no NaN care needed: a NaN fails the pivot test).
+#[inline(always)]
+fn factor_kernel(
+    n: usize,
+    a: &mut [f64],
+    perm: &mut [usize],
+    rs: &mut [f64],
+    cs: &mut [f64],
+) -> Option<f64> {
+    let a = &mut a[..n * n];
+    let (perm, rs, cs) = (&mut perm[..n], &mut rs[..n], &mut cs[..n]);
+    rs.fill(0.0);
+    for j in 0..n {
         for i in 0..n {
-            let col = &a[i * n..(i + 1) * n];
-            let s: f64 = col[..i]
-                .iter()
-                .zip(&self.tmp[..i])
-                .map(|(u, t)| u * t)
-                .sum();
-            self.tmp[i] = (self.tmp[i] - s) / col[i];
+            let v = a[j * n + i].abs();
+            rs[i] = if v > rs[i] { v } else { rs[i] };
         }
-        // Lᵀ is unit upper triangular: row i of Lᵀ is column i of L below the diagonal.
-        for i in (0..n).rev() {
-            let col = &a[i * n..(i + 1) * n];
-            let s: f64 = col[i + 1..]
-                .iter()
-                .zip(&self.tmp[i + 1..])
-                .map(|(l, t)| l * t)
-                .sum();
-            self.tmp[i] -= s;
+    }
+    for m in rs.iter_mut() {
+        *m = if *m > 0.0 { 1.0 / *m } else { 1.0 };
+    }
+    for j in 0..n {
+        let mut m = 0.0f64;
+        for i in 0..n {
+            let v = a[j * n + i] * rs[i];
+            a[j * n + i] = v;
+            let x = v.abs();
+            m = if x > m { x } else { m };
         }
-        for (t, &p) in self.tmp.iter().zip(&self.perm) {
-            b[p] = t * self.row_scale[p];
+        let c = if m > 0.0 { 1.0 / m } else { 1.0 };
+        cs[j] = c;
+        for i in 0..n {
+            a[j * n + i] *= c;
         }
+    }
+    for (k, p) in perm.iter_mut().enumerate() {
+        *p = k;
+    }
+    let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
+    for k in 0..n {
+        // Pivot: the largest entry of column k at or below the diagonal.
+        let (mut piv, mut best) = (k, a[k * n + k].abs());
+        for i in k + 1..n {
+            let v = a[k * n + i].abs();
+            if v > best {
+                piv = i;
+                best = v;
+            }
+        }
+        if best.is_nan() || best == 0.0 || best == f64::INFINITY {
+            return None;
+        }
+        pmin = pmin.min(best);
+        pmax = pmax.max(best);
+        if piv != k {
+            for j in 0..n {
+                a.swap(j * n + k, j * n + piv);
+            }
+            perm.swap(k, piv);
+        }
+        // Multipliers in column k, then update the trailing columns (contiguous axpys).
+        let inv = 1.0 / a[k * n + k];
+        for i in k + 1..n {
+            a[k * n + i] *= inv;
+        }
+        for j in k + 1..n {
+            let akj = a[j * n + k];
+            if akj != 0.0 {
+                for i in k + 1..n {
+                    a[j * n + i] -= a[k * n + i] * akj;
+                }
+            }
+        }
+    }
+    Some(pmin / pmax)
+}
+
+/// b ← A⁻¹b with the factors of [`factor_kernel`]: L U = P R A C, so (R A C) y = R b, x = C y.
+#[inline(always)]
+fn solve_kernel(
+    n: usize,
+    a: &[f64],
+    perm: &[usize],
+    rs: &[f64],
+    cs: &[f64],
+    tmp: &mut [f64],
+    b: &mut [f64],
+) {
+    let a = &a[..n * n];
+    let (perm, cs, tmp, b) = (&perm[..n], &cs[..n], &mut tmp[..n], &mut b[..n]);
+    for (t, &p) in tmp.iter_mut().zip(perm) {
+        *t = b[p] * rs[p];
+    }
+    // Forward with unit L, column by column.
+    for j in 0..n {
+        let tj = tmp[j];
+        if tj != 0.0 {
+            for i in j + 1..n {
+                tmp[i] -= a[j * n + i] * tj;
+            }
+        }
+    }
+    // Backward with U, column by column.
+    for j in (0..n).rev() {
+        let tj = tmp[j] / a[j * n + j];
+        tmp[j] = tj;
+        if tj != 0.0 {
+            for i in 0..j {
+                tmp[i] -= a[j * n + i] * tj;
+            }
+        }
+    }
+    for i in 0..n {
+        b[i] = tmp[i] * cs[i];
+    }
+}
+
+/// b ← A⁻ᵀb with the factors of [`factor_kernel`]: Aᵀ = C⁻¹ Uᵀ Lᵀ P R⁻¹, so Uᵀ w = C b,
+/// Lᵀ z = w, x = R Pᵀ z. Row i of Uᵀ (of Lᵀ) is column i of U (of L): contiguous dot products.
+#[inline(always)]
+fn solve_transpose_kernel(
+    n: usize,
+    a: &[f64],
+    perm: &[usize],
+    rs: &[f64],
+    cs: &[f64],
+    tmp: &mut [f64],
+    b: &mut [f64],
+) {
+    let a = &a[..n * n];
+    let (perm, cs, tmp, b) = (&perm[..n], &cs[..n], &mut tmp[..n], &mut b[..n]);
+    for i in 0..n {
+        tmp[i] = b[i] * cs[i];
+    }
+    for i in 0..n {
+        // Summed from −0.0 as `Iterator::sum` does, left to right.
+        let mut s = -0.0;
+        for j in 0..i {
+            s += a[i * n + j] * tmp[j];
+        }
+        tmp[i] = (tmp[i] - s) / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = -0.0;
+        for j in i + 1..n {
+            s += a[i * n + j] * tmp[j];
+        }
+        tmp[i] -= s;
+    }
+    for (t, &p) in tmp.iter().zip(perm) {
+        b[p] = t * rs[p];
     }
 }
 

@@ -29,7 +29,7 @@ pub(super) fn solve_directions(
     mut column: impl FnMut(usize, &DVector<f64>),
 ) {
     for (k, term) in p.terms.iter().enumerate() {
-        y.fill(0.0);
+        y.as_mut_slice().fill(0.0);
         for &(i, d) in &term.geometry.dir {
             y[i] += d;
         }
@@ -39,12 +39,15 @@ pub(super) fn solve_directions(
 }
 
 /// Scratch and factors of the low-rank form.
+///
+/// The t × n and n × t products are written as plain loops over contiguous slices: at the sizes of
+/// the hot loop (n ≈ 9, t ≈ 4) nalgebra's general gemm/gemv cost several times their arithmetic.
 #[derive(Debug, Clone, Default)]
 pub struct LowRank {
-    /// W = φ_q⁻ᵀ D, n × t.
+    /// W = φ_q⁻ᵀ D, n × t (column k = φ_q⁻ᵀ dₖ, contiguous).
     w: DMatrix<f64>,
-    /// G, t × n (dense rows).
-    g: DMatrix<f64>,
+    /// G, t × n row-major (row k = sₖ ∇hₖᵀ Lₖ, contiguous).
+    g: Vec<f64>,
     cap: Option<Lu>,
     y: DVector<f64>,
     z: DVector<f64>,
@@ -56,13 +59,15 @@ impl LowRank {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.w.shape() != (n, t) {
             self.w = DMatrix::zeros(n, t);
-            self.g = DMatrix::zeros(t, n);
+            self.g = vec![0.0; t * n];
             self.cap = Some(Lu::new(t));
             self.y = DVector::zeros(n);
             self.z = DVector::zeros(t);
         }
-        let w = &mut self.w;
-        solve_directions(p, jlu, &mut self.y, |k, col| w.set_column(k, col));
+        let w = self.w.as_mut_slice();
+        solve_directions(p, jlu, &mut self.y, |k, col| {
+            w[k * n..(k + 1) * n].copy_from_slice(col.as_slice())
+        });
     }
 
     /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with
@@ -74,9 +79,10 @@ impl LowRank {
         secant: bool,
         pivot_ratio: &mut f64,
     ) -> bool {
-        let t = p.terms.len();
+        let (n, t) = (p.b.len(), p.terms.len());
         let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
-        self.g.fill(0.0);
+        let g = &mut self.g[..t * n];
+        g.fill(0.0);
         for (k, term) in p.terms.iter().enumerate() {
             let dim = term.law.load_dim();
             term.load(lambda.as_slice(), &mut y);
@@ -86,17 +92,24 @@ impl LowRank {
             }
             term.law.gradient(&y[..dim], &mut grad);
             let scale = if secant { (h + term.constant) / h } else { 1.0 };
+            let gk = &mut g[k * n..(k + 1) * n];
             for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
+                let coef = scale * gr;
                 for &(c, l) in row {
-                    self.g[(k, c)] += scale * gr * l;
+                    gk[c] += coef * l;
                 }
             }
         }
         let cap = self.cap.as_mut().expect("prepared");
-        let c = cap.matrix_mut();
-        c.gemm(-1.0, &self.g, &self.w, 0.0);
-        for k in 0..t {
-            c[(k, k)] += 1.0;
+        // C = I − G W, column-major: entry (k, j) = δₖⱼ − (row k of G)·(column j of W).
+        let (c, w) = (cap.matrix_mut().as_mut_slice(), self.w.as_slice());
+        for j in 0..t {
+            let wj = &w[j * n..(j + 1) * n];
+            for k in 0..t {
+                let gk = &g[k * n..(k + 1) * n];
+                let dot: f64 = gk.iter().zip(wj).map(|(a, b)| a * b).sum();
+                c[j * t + k] = f64::from(u8::from(k == j)) - dot;
+            }
         }
         let ok = cap.factor_in_place();
         *pivot_ratio = cap.pivot_ratio;
@@ -110,10 +123,26 @@ impl LowRank {
 
     /// x ← K⁻¹ x with the last factorisation.
     pub fn solve(&mut self, jlu: &mut Factorization, x: &mut DVector<f64>) {
+        let (n, t) = self.w.shape();
         jlu.solve_transpose(x);
-        self.z.gemv(1.0, &self.g, x, 0.0);
+        let (xs, g, w) = (
+            &mut x.as_mut_slice()[..n],
+            &self.g[..t * n],
+            self.w.as_slice(),
+        );
+        for (k, z) in self.z.iter_mut().enumerate() {
+            *z = g[k * n..(k + 1) * n]
+                .iter()
+                .zip(&*xs)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
         self.cap.as_mut().expect("factored").solve(&mut self.z);
-        x.gemv(1.0, &self.w, &self.z, 1.0);
+        for (j, &z) in self.z.iter().enumerate() {
+            for (xi, wi) in xs.iter_mut().zip(&w[j * n..(j + 1) * n]) {
+                *xi += wi * z;
+            }
+        }
     }
 }
 

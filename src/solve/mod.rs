@@ -233,14 +233,15 @@ impl Workspace {
 }
 
 impl Workspace {
-    /// Readies the friction-augmented matrix of this sample's problem: the low-rank form when there
-    /// are few terms, else the full matrix at every factorisation. A small dense matrix is
-    /// factorised in full too when that is cheaper than the low-rank form's t solves with φ_q
-    /// (about 2tn² against n³/3 per factorisation: n < 6t, e.g. the slider-crank's n = 9, t = 4).
+    /// Readies the friction-augmented matrix of this sample's problem: the low-rank form whenever
+    /// there are few terms ([`low_rank::MAX_TERMS`]), else the full matrix at every factorisation.
+    /// The low-rank form's one-off cost, W = φ_q⁻ᵀD (t solves with the kinematics' LU), is paid
+    /// anyway by the uniqueness test after the solve ([`uniqueness::orientation`] reuses it), so
+    /// even a small dense system such as the slider-crank's (n = 9, t = 4) is cheaper this way:
+    /// a t × t factorisation per iteration instead of an n × n one (callgrind, targets'
+    /// slider-crank: about 3.5k instructions per iteration against 6.7k for the assembled 9 × 9).
     fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
-        let (n, t) = (p.b.len(), p.terms.len());
-        let small_dense = matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
-        if t <= low_rank::MAX_TERMS && !small_dense {
+        if p.terms.len() <= low_rank::MAX_TERMS {
             self.low_rank.prepare(p, jlu);
             self.use_low_rank = true;
         } else {

@@ -19,50 +19,53 @@ fn add_terms(jac: &Jacobian, lambda: &[f64], scale: &mut [f64]) {
 /// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|),
 /// with J = φ_q and λ expanded from μ when the problem is reduced ([`super::Problem::unreduced`]).
 pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) -> f64 {
-    // R = φ_qᵀλ − b − Σ dₖfₖ and its scale, in one pass over φ_q's entries when not reduced.
-    for ((r, s), b) in ws.r.iter_mut().zip(ws.scale.iter_mut()).zip(p.b.iter()) {
+    // R = φ_qᵀλ − b − Σ dₖfₖ and its scale, in one pass over φ_q's entries when not reduced (over
+    // plain slices: this runs two or three times a sample).
+    let n = p.b.len();
+    let (r, scale) = (&mut ws.r.as_mut_slice()[..n], &mut ws.scale[..n]);
+    for ((r, s), b) in r.iter_mut().zip(scale.iter_mut()).zip(p.b.iter()) {
         *r = -b;
         *s = b.abs();
     }
     match p.unreduced {
         None => {
-            for (row, l) in lambda.iter().enumerate().take(p.jac.nrows()) {
-                let (cols, vals) = p.jac.row(row);
+            let jac = p.jac;
+            for (l, span) in lambda.as_slice().iter().zip(jac.row_ptr.windows(2)) {
+                let (cols, vals) = (&jac.col[span[0]..span[1]], &jac.val[span[0]..span[1]]);
                 for (&c, v) in cols.iter().zip(vals) {
                     let t = v * l;
-                    ws.r[c] += t;
-                    ws.scale[c] += t.abs();
+                    r[c] += t;
+                    scale[c] += t.abs();
                 }
             }
         }
         Some(u) => {
-            p.jac
-                .mul_transpose(1.0, lambda.as_slice(), 1.0, ws.r.as_mut_slice());
+            p.jac.mul_transpose(1.0, lambda.as_slice(), 1.0, r);
             if ws.expanded.len() != u.q.nrows() {
                 ws.expanded = DVector::zeros(u.q.nrows());
             }
             ws.expanded.gemv(1.0, u.q, lambda, 0.0);
-            add_terms(u.jac, ws.expanded.as_slice(), &mut ws.scale);
+            add_terms(u.jac, ws.expanded.as_slice(), scale);
         }
     }
     super::magnitudes(p, lambda, &mut ws.f);
     for (t, f) in p.terms.iter().zip(&ws.f) {
         for &(i, d) in &t.geometry.dir {
-            ws.r[i] -= f * d;
-            ws.scale[i] += (d * f).abs();
+            r[i] -= f * d;
+            scale[i] += (d * f).abs();
         }
     }
+    // Force rows and moment rows, in one pass.
+    let (mut rmax, mut smax) = ([0.0f64; 2], [0.0f64; 2]);
+    for ((r, s), &moment) in r.iter().zip(scale.iter()).zip(&p.moment_rows[..n]) {
+        let g = usize::from(moment);
+        smax[g] = smax[g].max(*s);
+        rmax[g] = rmax[g].max(r.abs());
+    }
     let mut worst: f64 = 0.0;
-    for group in [false, true] {
-        let (mut rmax, mut scale): (f64, f64) = (0.0, 0.0);
-        for i in 0..p.b.len() {
-            if p.moment_rows[i] == group {
-                scale = scale.max(ws.scale[i]);
-                rmax = rmax.max(ws.r[i].abs());
-            }
-        }
-        if scale > 0.0 {
-            worst = worst.max(rmax / scale);
+    for g in 0..2 {
+        if smax[g] > 0.0 {
+            worst = worst.max(rmax[g] / smax[g]);
         }
     }
     worst

@@ -31,9 +31,9 @@
 //! the spectral radius of |GW| (a few t × t products with a vector); only when that bound is not
 //! below 1 (below it every tested determinant is positive), t + 2 t × t determinants (Gaussian
 //! elimination, one buffer); W = φ_q⁻ᵀD is the one the paper's method and Newton prepared for the
-//! sample (computed here, t solves, after the fixed point). Measured on the shipped slider-crank
-//! with friction in every joint (`tribo bench --only targets`, test profile): about 0.35 µs of
-//! 8.2 µs a sample.
+//! sample (computed here, t solves, after the fixed point). Measured on the targets' slider-crank
+//! with friction in every joint (callgrind, `examples/profile_targets`): about 3k instructions of
+//! a sample's 68k.
 //! Beyond 24 terms (`low_rank::MAX_TERMS`, the full-matrix path) the test is not made.
 
 use super::{low_rank, Problem, Workspace, MAX_LOAD};
@@ -60,9 +60,9 @@ pub fn orientation(
     if t == 0 || t > low_rank::MAX_TERMS {
         return None;
     }
-    // W = φ_q⁻ᵀD (column-major, n × t): the solve left it when it took the low-rank form; a small
-    // dense system is factorised in full instead (`Workspace::prepare`), so W is computed here
-    // (t solves with φ_q) into the workspace's buffer.
+    // W = φ_q⁻ᵀD (column-major, n × t): the paper's method and Newton left it in the low-rank
+    // form (`Workspace::prepare`); after the fixed point it is computed here (t solves with φ_q)
+    // into the workspace's buffer.
     let n = p.b.len();
     let w: &[f64] = if prepared && ws.use_low_rank && ws.low_rank.w().shape() == (n, t) {
         ws.low_rank.w().as_slice()
