@@ -40,14 +40,17 @@ pub(super) fn solve_directions(
 
 /// Scratch and factors of the low-rank form.
 ///
-/// The t × n and n × t products are written as plain loops over contiguous slices: at the sizes of
-/// the hot loop (n ≈ 9, t ≈ 4) nalgebra's general gemm/gemv cost several times their arithmetic.
+/// G is kept as its non-zero entries (a joint's load reads a few multipliers: the slider-crank's
+/// G has about 20 of its 36 entries), and the products with it and with W are plain loops over
+/// slices: at the sizes of the hot loop (n ≈ 9, t ≈ 4) nalgebra's general gemm/gemv cost several
+/// times their arithmetic.
 #[derive(Debug, Clone, Default)]
 pub struct LowRank {
     /// W = φ_q⁻ᵀ D, n × t (column k = φ_q⁻ᵀ dₖ, contiguous).
     w: DMatrix<f64>,
-    /// G, t × n row-major (row k = sₖ ∇hₖᵀ Lₖ, contiguous).
-    g: Vec<f64>,
+    /// G = Σₖ eₖ sₖ ∇hₖᵀ Lₖ as entries (k, c, value); a column may repeat within a row (the
+    /// values add).
+    g: Vec<(usize, usize, f64)>,
     cap: Option<Lu>,
     y: DVector<f64>,
     z: DVector<f64>,
@@ -59,11 +62,14 @@ impl LowRank {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.w.shape() != (n, t) {
             self.w = DMatrix::zeros(n, t);
-            self.g = vec![0.0; t * n];
             self.cap = Some(Lu::new(t));
             self.y = DVector::zeros(n);
             self.z = DVector::zeros(t);
         }
+        // Room for every entry of G, so that the iterations do not allocate.
+        let entries = p.terms.iter().flat_map(|t| &t.geometry.load).map(Vec::len);
+        self.g.clear();
+        self.g.reserve(entries.sum());
         let w = self.w.as_mut_slice();
         solve_directions(p, jlu, &mut self.y, |k, col| {
             w[k * n..(k + 1) * n].copy_from_slice(col.as_slice())
@@ -81,8 +87,7 @@ impl LowRank {
     ) -> bool {
         let (n, t) = (p.b.len(), p.terms.len());
         let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
-        let g = &mut self.g[..t * n];
-        g.fill(0.0);
+        self.g.clear();
         for (k, term) in p.terms.iter().enumerate() {
             let dim = term.law.load_dim();
             term.load(lambda.as_slice(), &mut y);
@@ -92,23 +97,24 @@ impl LowRank {
             }
             term.law.gradient(&y[..dim], &mut grad);
             let scale = if secant { (h + term.constant) / h } else { 1.0 };
-            let gk = &mut g[k * n..(k + 1) * n];
             for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
                 let coef = scale * gr;
-                for &(c, l) in row {
-                    gk[c] += coef * l;
+                if coef != 0.0 {
+                    self.g.extend(row.iter().map(|&(c, l)| (k, c, coef * l)));
                 }
             }
         }
         let cap = self.cap.as_mut().expect("prepared");
-        // C = I − G W, column-major: entry (k, j) = δₖⱼ − (row k of G)·(column j of W).
-        let (c, w) = (cap.matrix_mut().as_mut_slice(), self.w.as_slice());
-        for j in 0..t {
-            let wj = &w[j * n..(j + 1) * n];
-            for k in 0..t {
-                let gk = &g[k * n..(k + 1) * n];
-                let dot: f64 = gk.iter().zip(wj).map(|(a, b)| a * b).sum();
-                c[j * t + k] = f64::from(u8::from(k == j)) - dot;
+        // C = I − G W, column-major t × t: entry (k, j) = δₖⱼ − Σ over G's entries (k, c) of
+        // G_kc W_cj.
+        let (c, w) = (cap.matrix_mut().as_mut_slice(), &self.w.as_slice()[..n * t]);
+        c.fill(0.0);
+        for k in 0..t {
+            c[k * t + k] = 1.0;
+        }
+        for &(k, col, v) in &self.g {
+            for j in 0..t {
+                c[j * t + k] -= v * w[j * n + col];
             }
         }
         let ok = cap.factor_in_place();
@@ -123,24 +129,17 @@ impl LowRank {
 
     /// x ← K⁻¹ x with the last factorisation.
     pub fn solve(&mut self, jlu: &mut Factorization, x: &mut DVector<f64>) {
-        let (n, t) = self.w.shape();
+        let n = self.w.nrows();
         jlu.solve_transpose(x);
-        let (xs, g, w) = (
-            &mut x.as_mut_slice()[..n],
-            &self.g[..t * n],
-            self.w.as_slice(),
-        );
-        for (k, z) in self.z.iter_mut().enumerate() {
-            *z = g[k * n..(k + 1) * n]
-                .iter()
-                .zip(&*xs)
-                .map(|(a, b)| a * b)
-                .sum();
+        let (xs, z) = (&mut x.as_mut_slice()[..n], self.z.as_mut_slice());
+        z.fill(0.0);
+        for &(k, c, v) in &self.g {
+            z[k] += v * xs[c];
         }
         self.cap.as_mut().expect("factored").solve(&mut self.z);
-        for (j, &z) in self.z.iter().enumerate() {
-            for (xi, wi) in xs.iter_mut().zip(&w[j * n..(j + 1) * n]) {
-                *xi += wi * z;
+        for (&zj, wj) in self.z.iter().zip(self.w.as_slice().chunks_exact(n)) {
+            for (xi, wi) in xs.iter_mut().zip(wj) {
+                *xi += wi * zj;
             }
         }
     }

@@ -233,15 +233,24 @@ impl Workspace {
 }
 
 impl Workspace {
-    /// Readies the friction-augmented matrix of this sample's problem: the low-rank form whenever
-    /// there are few terms ([`low_rank::MAX_TERMS`]), else the full matrix at every factorisation.
-    /// The low-rank form's one-off cost, W = φ_q⁻ᵀD (t solves with the kinematics' LU), is paid
-    /// anyway by the uniqueness test after the solve ([`uniqueness::orientation`] reuses it), so
-    /// even a small dense system such as the slider-crank's (n = 9, t = 4) is cheaper this way:
-    /// a t × t factorisation per iteration instead of an n × n one (callgrind, targets'
+    /// Readies the friction-augmented matrix of this sample's problem for `method`: the low-rank
+    /// form when there are few terms ([`low_rank::MAX_TERMS`]), else the full matrix at every
+    /// factorisation.
+    ///
+    /// Newton takes the low-rank form even for a small dense system such as the slider-crank's
+    /// (n = 9, t = 4): its one-off cost, W = φ_q⁻ᵀD (t solves with the kinematics' LU), is paid
+    /// anyway by the uniqueness test after the solve ([`uniqueness::orientation`] reuses it), and
+    /// then each iteration factorises a t × t matrix instead of an n × n one (callgrind, targets'
     /// slider-crank: about 3.5k instructions per iteration against 6.7k for the assembled 9 × 9).
-    fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
-        if p.terms.len() <= low_rank::MAX_TERMS {
+    /// The paper's method keeps the full matrix there when it is cheaper by the operation count
+    /// (about 2tn² for W against n³/3 per factorisation: n < 6t): its linear convergence stops
+    /// within the tolerance at an iterate that depends on the rounding of each step, and the
+    /// report's values stay those of the full factorisation.
+    fn prepare(&mut self, p: &Problem, method: Method, jlu: &mut Factorization) {
+        let (n, t) = (p.b.len(), p.terms.len());
+        let small_dense =
+            method == Method::Paper && matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
+        if t <= low_rank::MAX_TERMS && !small_dense {
             self.low_rank.prepare(p, jlu);
             self.use_low_rank = true;
         } else {
@@ -319,12 +328,12 @@ pub fn solve(
         }
         Method::Paper => {
             frictionless(p, jlu, lambda);
-            ws.prepare(p, jlu);
+            ws.prepare(p, Method::Paper, jlu);
             paper::iterate(p, criterion, jlu, ws, lambda)
         }
         Method::Newton => {
             let mut spent = 0;
-            ws.prepare(p, jlu);
+            ws.prepare(p, Method::Newton, jlu);
             if warm_start {
                 match newton::iterate_from_guess(p, criterion, jlu, ws, lambda) {
                     Ok(s) => return Ok(s),
@@ -385,7 +394,7 @@ pub fn unsatisfiable_friction(
     let mut solves = |terms: Vec<FrictionTerm>, ws: &mut Workspace| {
         let reduced = Problem { terms, ..p.clone() };
         frictionless(&reduced, jlu, &mut lambda);
-        ws.prepare(&reduced, jlu);
+        ws.prepare(&reduced, Method::Newton, jlu);
         reduced.terms.is_empty()
             || newton::iterate(&reduced, Criterion::Relative(1e-10), jlu, ws, &mut lambda).is_ok()
     };

@@ -23,7 +23,7 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
     // plain slices: this runs two or three times a sample).
     let n = p.b.len();
     let (r, scale) = (&mut ws.r.as_mut_slice()[..n], &mut ws.scale[..n]);
-    for ((r, s), b) in r.iter_mut().zip(scale.iter_mut()).zip(p.b.iter()) {
+    for ((r, s), b) in r.iter_mut().zip(scale.iter_mut()).zip(p.b.as_slice()) {
         *r = -b;
         *s = b.abs();
     }

@@ -60,9 +60,9 @@ pub fn orientation(
     if t == 0 || t > low_rank::MAX_TERMS {
         return None;
     }
-    // W = φ_q⁻ᵀD (column-major, n × t): the paper's method and Newton left it in the low-rank
-    // form (`Workspace::prepare`); after the fixed point it is computed here (t solves with φ_q)
-    // into the workspace's buffer.
+    // W = φ_q⁻ᵀD (column-major, n × t): Newton (and the paper's method, unless it factorised a
+    // small dense system in full) left it in the low-rank form (`Workspace::prepare`); otherwise
+    // it is computed here (t solves with φ_q) into the workspace's buffer.
     let n = p.b.len();
     let w: &[f64] = if prepared && ws.use_low_rank && ws.low_rank.w().shape() == (n, t) {
         ws.low_rank.w().as_slice()
