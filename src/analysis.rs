@@ -132,7 +132,8 @@ struct Scratch {
 /// `clone_from` allocates anew).
 fn zeros(v: &mut DVector<f64>, n: usize) {
     if v.len() == n {
-        v.fill(0.0);
+        // Over the slice: nalgebra's `fill` walks the matrix by strides, several times slower.
+        v.as_mut_slice().fill(0.0);
     } else {
         *v = DVector::zeros(n);
     }
