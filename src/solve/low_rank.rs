@@ -29,7 +29,7 @@ pub(super) fn solve_directions(
     mut column: impl FnMut(usize, &DVector<f64>),
 ) {
     for (k, term) in p.terms.iter().enumerate() {
-        y.fill(0.0);
+        y.as_mut_slice().fill(0.0);
         for &(i, d) in &term.geometry.dir {
             y[i] += d;
         }
@@ -39,12 +39,18 @@ pub(super) fn solve_directions(
 }
 
 /// Scratch and factors of the low-rank form.
+///
+/// G is kept as its non-zero entries (a joint's load reads a few multipliers: the slider-crank's
+/// G has about 20 of its 36 entries), and the products with it and with W are plain loops over
+/// slices: at the sizes of the hot loop (n ≈ 9, t ≈ 4) nalgebra's general gemm/gemv cost several
+/// times their arithmetic.
 #[derive(Debug, Clone, Default)]
 pub struct LowRank {
-    /// W = φ_q⁻ᵀ D, n × t.
+    /// W = φ_q⁻ᵀ D, n × t (column k = φ_q⁻ᵀ dₖ, contiguous).
     w: DMatrix<f64>,
-    /// G, t × n (dense rows).
-    g: DMatrix<f64>,
+    /// G = Σₖ eₖ sₖ ∇hₖᵀ Lₖ as entries (k, c, value); a column may repeat within a row (the
+    /// values add).
+    g: Vec<(usize, usize, f64)>,
     cap: Option<Lu>,
     y: DVector<f64>,
     z: DVector<f64>,
@@ -56,13 +62,18 @@ impl LowRank {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.w.shape() != (n, t) {
             self.w = DMatrix::zeros(n, t);
-            self.g = DMatrix::zeros(t, n);
             self.cap = Some(Lu::new(t));
             self.y = DVector::zeros(n);
             self.z = DVector::zeros(t);
         }
-        let w = &mut self.w;
-        solve_directions(p, jlu, &mut self.y, |k, col| w.set_column(k, col));
+        // Room for every entry of G, so that the iterations do not allocate.
+        let entries = p.terms.iter().flat_map(|t| &t.geometry.load).map(Vec::len);
+        self.g.clear();
+        self.g.reserve(entries.sum());
+        let w = self.w.as_mut_slice();
+        solve_directions(p, jlu, &mut self.y, |k, col| {
+            w[k * n..(k + 1) * n].copy_from_slice(col.as_slice())
+        });
     }
 
     /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with
@@ -74,9 +85,9 @@ impl LowRank {
         secant: bool,
         pivot_ratio: &mut f64,
     ) -> bool {
-        let t = p.terms.len();
+        let (n, t) = (p.b.len(), p.terms.len());
         let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
-        self.g.fill(0.0);
+        self.g.clear();
         for (k, term) in p.terms.iter().enumerate() {
             let dim = term.law.load_dim();
             term.load(lambda.as_slice(), &mut y);
@@ -87,16 +98,24 @@ impl LowRank {
             term.law.gradient(&y[..dim], &mut grad);
             let scale = if secant { (h + term.constant) / h } else { 1.0 };
             for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
-                for &(c, l) in row {
-                    self.g[(k, c)] += scale * gr * l;
+                let coef = scale * gr;
+                if coef != 0.0 {
+                    self.g.extend(row.iter().map(|&(c, l)| (k, c, coef * l)));
                 }
             }
         }
         let cap = self.cap.as_mut().expect("prepared");
-        let c = cap.matrix_mut();
-        c.gemm(-1.0, &self.g, &self.w, 0.0);
+        // C = I − G W, column-major t × t: entry (k, j) = δₖⱼ − Σ over G's entries (k, c) of
+        // G_kc W_cj.
+        let (c, w) = (cap.matrix_mut().as_mut_slice(), &self.w.as_slice()[..n * t]);
+        c.fill(0.0);
         for k in 0..t {
-            c[(k, k)] += 1.0;
+            c[k * t + k] = 1.0;
+        }
+        for &(k, col, v) in &self.g {
+            for j in 0..t {
+                c[j * t + k] -= v * w[j * n + col];
+            }
         }
         let ok = cap.factor_in_place();
         *pivot_ratio = cap.pivot_ratio;
@@ -110,10 +129,19 @@ impl LowRank {
 
     /// x ← K⁻¹ x with the last factorisation.
     pub fn solve(&mut self, jlu: &mut Factorization, x: &mut DVector<f64>) {
+        let n = self.w.nrows();
         jlu.solve_transpose(x);
-        self.z.gemv(1.0, &self.g, x, 0.0);
+        let (xs, z) = (&mut x.as_mut_slice()[..n], self.z.as_mut_slice());
+        z.fill(0.0);
+        for &(k, c, v) in &self.g {
+            z[k] += v * xs[c];
+        }
         self.cap.as_mut().expect("factored").solve(&mut self.z);
-        x.gemv(1.0, &self.w, &self.z, 1.0);
+        for (&zj, wj) in self.z.iter().zip(self.w.as_slice().chunks_exact(n)) {
+            for (xi, wi) in xs.iter_mut().zip(wj) {
+                *xi += wi * zj;
+            }
+        }
     }
 }
 

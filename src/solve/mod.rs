@@ -233,13 +233,23 @@ impl Workspace {
 }
 
 impl Workspace {
-    /// Readies the friction-augmented matrix of this sample's problem: the low-rank form when there
-    /// are few terms, else the full matrix at every factorisation. A small dense matrix is
-    /// factorised in full too when that is cheaper than the low-rank form's t solves with φ_q
-    /// (about 2tn² against n³/3 per factorisation: n < 6t, e.g. the slider-crank's n = 9, t = 4).
-    fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
+    /// Readies the friction-augmented matrix of this sample's problem for `method`: the low-rank
+    /// form when there are few terms ([`low_rank::MAX_TERMS`]), else the full matrix at every
+    /// factorisation.
+    ///
+    /// Newton takes the low-rank form even for a small dense system such as the slider-crank's
+    /// (n = 9, t = 4): its one-off cost, W = φ_q⁻ᵀD (t solves with the kinematics' LU), is paid
+    /// anyway by the uniqueness test after the solve ([`uniqueness::orientation`] reuses it), and
+    /// then each iteration factorises a t × t matrix instead of an n × n one (callgrind, targets'
+    /// slider-crank: about 3.5k instructions per iteration against 6.7k for the assembled 9 × 9).
+    /// The paper's method keeps the full matrix there when it is cheaper by the operation count
+    /// (about 2tn² for W against n³/3 per factorisation: n < 6t): its linear convergence stops
+    /// within the tolerance at an iterate that depends on the rounding of each step, and the
+    /// report's values stay those of the full factorisation.
+    fn prepare(&mut self, p: &Problem, method: Method, jlu: &mut Factorization) {
         let (n, t) = (p.b.len(), p.terms.len());
-        let small_dense = matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
+        let small_dense =
+            method == Method::Paper && matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
         if t <= low_rank::MAX_TERMS && !small_dense {
             self.low_rank.prepare(p, jlu);
             self.use_low_rank = true;
@@ -318,12 +328,12 @@ pub fn solve(
         }
         Method::Paper => {
             frictionless(p, jlu, lambda);
-            ws.prepare(p, jlu);
+            ws.prepare(p, Method::Paper, jlu);
             paper::iterate(p, criterion, jlu, ws, lambda)
         }
         Method::Newton => {
             let mut spent = 0;
-            ws.prepare(p, jlu);
+            ws.prepare(p, Method::Newton, jlu);
             if warm_start {
                 match newton::iterate_from_guess(p, criterion, jlu, ws, lambda) {
                     Ok(s) => return Ok(s),
@@ -384,7 +394,7 @@ pub fn unsatisfiable_friction(
     let mut solves = |terms: Vec<FrictionTerm>, ws: &mut Workspace| {
         let reduced = Problem { terms, ..p.clone() };
         frictionless(&reduced, jlu, &mut lambda);
-        ws.prepare(&reduced, jlu);
+        ws.prepare(&reduced, Method::Newton, jlu);
         reduced.terms.is_empty()
             || newton::iterate(&reduced, Criterion::Relative(1e-10), jlu, ws, &mut lambda).is_ok()
     };
