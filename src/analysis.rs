@@ -1072,6 +1072,16 @@ struct LoadHistory {
     newest: usize,
 }
 
+/// a·b over a's length (a plain loop: the compiler keeps it free of bounds checks).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let b = &b[..a.len()];
+    let mut sum = 0.0;
+    for i in 0..a.len() {
+        sum += a[i] * b[i];
+    }
+    sum
+}
+
 /// A joint's load vector and friction magnitude in one recorded sample.
 type Recorded = ([f64; MAX_LOAD], f64);
 
@@ -1225,11 +1235,11 @@ impl LoadHistory {
             for (i, &wi) in w.iter().enumerate().take(count) {
                 let si = self.slot(i);
                 if sensitive {
-                    for (r, y) in y[..dim].iter_mut().enumerate() {
-                        let at = self.at(t.joint, si, r);
-                        let g = &self.sensitivity[at..at + n];
-                        let dot: f64 = g.iter().zip(moved_slice).map(|(g, v)| g * v).sum();
-                        *y += wi * dot;
+                    // The rows of this joint and slot are contiguous, n entries each.
+                    let at = self.at(t.joint, si, 0);
+                    let rows = &self.sensitivity[at..at + dim * n];
+                    for (y, g) in y[..dim].iter_mut().zip(rows.chunks_exact(n)) {
+                        *y += wi * dot(g, moved_slice);
                     }
                 } else {
                     let (yi, _) = self.load[t.joint][si].as_ref().expect("counted above");
