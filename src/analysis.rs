@@ -606,9 +606,15 @@ impl<'s> Analysis<'s> {
         for (j, f) in self.scene.friction.iter().enumerate() {
             friction[j] = signs[j] * f.constant - f.damping * relative_velocity[j];
         }
-        for term in &problem.terms {
+        // hₖ at the solution: the solve's last residual evaluation when it was at this λ.
+        let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
+        for (k, term) in problem.terms.iter().enumerate() {
             let j = term.joint;
-            friction[j] += signs[j] * (term.magnitude(lambda.as_slice()) - term.constant);
+            friction[j] += signs[j]
+                * match evaluated {
+                    Some(e) => e[k].h,
+                    None => term.magnitude(lambda.as_slice()) - term.constant,
+                };
         }
         // At a reversal (sign(0) = 0) Coulomb's law allows any friction up to its magnitude: the
         // range is bounded by the solutions with the friction of that joint fully on either side.

@@ -12,7 +12,7 @@
 //! costs per iteration one t × t factorisation (t the number of terms) instead of an n × n one.
 //! K is singular exactly when the capacitance C = I − G W is (det K = det φ_qᵀ · det C).
 
-use super::{Problem, MAX_LOAD};
+use super::{Evaluated, Problem, MAX_LOAD};
 use crate::linalg::{Factorization, Lu};
 use nalgebra::{DMatrix, DVector};
 
@@ -77,11 +77,13 @@ impl LowRank {
     }
 
     /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with
-    /// the pivot ratio of C in `pivot_ratio`.
+    /// the pivot ratio of C in `pivot_ratio`. `evaluated`: the terms' loads and law values at
+    /// `lambda` when the residual was just evaluated there (Newton), else they are computed here.
     pub fn factor(
         &mut self,
         p: &Problem,
         lambda: &DVector<f64>,
+        evaluated: Option<&[Evaluated]>,
         secant: bool,
         pivot_ratio: &mut f64,
     ) -> bool {
@@ -90,8 +92,16 @@ impl LowRank {
         self.g.clear();
         for (k, term) in p.terms.iter().enumerate() {
             let dim = term.law.load_dim();
-            term.load(lambda.as_slice(), &mut y);
-            let h = term.law.value(&y[..dim]);
+            let h = match evaluated {
+                Some(e) => {
+                    y = e[k].load;
+                    e[k].h
+                }
+                None => {
+                    term.load(lambda.as_slice(), &mut y);
+                    term.law.value(&y[..dim])
+                }
+            };
             if h <= 0.0 {
                 continue;
             }
@@ -199,7 +209,7 @@ mod tests {
             let mut lr = LowRank::default();
             lr.prepare(&p, &mut jlu);
             let mut pr = 0.0;
-            assert!(lr.factor(&p, &lambda, secant, &mut pr));
+            assert!(lr.factor(&p, &lambda, None, secant, &mut pr));
             let rhs = DVector::from_vec(vec![0.3, -2.0, 1.0, 4.0]);
             let (mut a, mut b) = (rhs.clone(), rhs.clone());
             full.solve(&mut a);

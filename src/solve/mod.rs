@@ -102,6 +102,15 @@ impl FrictionTerm {
 /// Longest load vector of any law.
 pub const MAX_LOAD: usize = 6;
 
+/// One term's law evaluated at the λ of a residual evaluation: its load vector Lₖλ and hₖ(Lₖλ).
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluated {
+    /// y = Lₖλ (the first `load_dim` entries).
+    pub load: [f64; MAX_LOAD],
+    /// hₖ(y), without cₖ.
+    pub h: f64,
+}
+
 /// The equations of one sample: φ_qᵀλ = b + Σ dₖ fₖ(λ).
 #[derive(Debug, Clone)]
 pub struct Problem<'a> {
@@ -201,6 +210,10 @@ pub struct Workspace {
     pub f: Vec<f64>,
     /// Per-row scale of the residual: the size of the terms that cancel in it.
     pub scale: Vec<f64>,
+    /// Each term's load and law value at the last residual evaluation ([`Self::evaluated_at`]).
+    evaluated: Vec<Evaluated>,
+    /// The λ of that evaluation.
+    evaluated_lambda: Vec<f64>,
     /// λ = Qμ when the problem is reduced ([`Problem::unreduced`]).
     pub expanded: DVector<f64>,
     /// The friction-augmented matrix as a low-rank update of φ_qᵀ (few terms).
@@ -223,6 +236,8 @@ impl Workspace {
             step: DVector::zeros(n),
             f: Vec::new(),
             scale: vec![0.0; n],
+            evaluated: Vec::new(),
+            evaluated_lambda: Vec::new(),
             expanded: DVector::zeros(0),
             low_rank: Default::default(),
             use_low_rank: false,
@@ -233,6 +248,15 @@ impl Workspace {
 }
 
 impl Workspace {
+    /// The terms' loads and law values of the last residual evaluation ([`relative_residual`]),
+    /// if it was at exactly this `lambda` with `terms` terms: the Newton step's factorisation,
+    /// the uniqueness test and the per-joint friction then read them instead of evaluating the
+    /// laws again (same numbers: the same arithmetic at the same λ). The caller answers for the
+    /// problem being the one last evaluated (each solve starts with a residual of its own).
+    pub fn evaluated_at(&self, lambda: &DVector<f64>, terms: usize) -> Option<&[Evaluated]> {
+        evaluated_at(&self.evaluated, &self.evaluated_lambda, lambda, terms)
+    }
+
     /// Readies the friction-augmented matrix of this sample's problem for `method`: the low-rank
     /// form when there are few terms ([`low_rank::MAX_TERMS`]), else the full matrix at every
     /// factorisation.
@@ -268,7 +292,16 @@ impl Workspace {
     ) -> Result<(), f64> {
         let (ok, ratio) = if self.use_low_rank {
             let mut ratio = 0.0;
-            (self.low_rank.factor(p, lambda, secant, &mut ratio), ratio)
+            let evaluated = evaluated_at(
+                &self.evaluated,
+                &self.evaluated_lambda,
+                lambda,
+                p.terms.len(),
+            );
+            let ok = self
+                .low_rank
+                .factor(p, lambda, evaluated, secant, &mut ratio);
+            (ok, ratio)
         } else {
             let ok = augmented::assemble(p, lambda, None, secant, &mut self.lu_aug);
             (ok, self.lu_aug.pivot_ratio())
@@ -288,6 +321,21 @@ impl Workspace {
             self.lu_aug.solve(x);
         }
     }
+}
+
+/// [`Workspace::evaluated_at`] over the workspace's fields (bit for bit the same λ).
+fn evaluated_at<'a>(
+    evaluated: &'a [Evaluated],
+    at: &[f64],
+    lambda: &DVector<f64>,
+    terms: usize,
+) -> Option<&'a [Evaluated]> {
+    let same = at.len() == lambda.len()
+        && at
+            .iter()
+            .zip(lambda.as_slice())
+            .all(|(a, l)| a.to_bits() == l.to_bits());
+    (evaluated.len() == terms && same).then_some(evaluated)
 }
 
 /// Solves the frictionless equations φ_qᵀ λ = b into `lambda` with the LU of φ_q.

@@ -1,6 +1,6 @@
 //! The residual of the dynamic equations and its scale-free size.
 
-use super::{Problem, Workspace};
+use super::{Evaluated, Problem, Workspace, MAX_LOAD};
 use crate::constraints::Jacobian;
 use nalgebra::DVector;
 
@@ -48,7 +48,23 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
             add_terms(u.jac, ws.expanded.as_slice(), scale);
         }
     }
-    super::magnitudes(p, lambda, &mut ws.f);
+    // The magnitudes fₖ = hₖ(Lₖλ) + cₖ, each joint's load and hₖ kept for the factorisation that
+    // Newton makes next at this λ, the uniqueness test and the per-joint friction
+    // ([`Workspace::evaluated_at`]).
+    ws.f.clear();
+    ws.evaluated.clear();
+    for t in &p.terms {
+        let mut e = Evaluated {
+            load: [0.0; MAX_LOAD],
+            h: 0.0,
+        };
+        t.load(lambda.as_slice(), &mut e.load);
+        e.h = t.law.value(&e.load[..t.law.load_dim()]);
+        ws.f.push(e.h + t.constant);
+        ws.evaluated.push(e);
+    }
+    ws.evaluated_lambda.clear();
+    ws.evaluated_lambda.extend_from_slice(lambda.as_slice());
     for (t, f) in p.terms.iter().zip(&ws.f) {
         for &(i, d) in &t.geometry.dir {
             r[i] -= f * d;

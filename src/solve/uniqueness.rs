@@ -86,10 +86,22 @@ pub fn orientation(
         heap.resize(t * t, 0.0);
         &mut heap
     };
+    // The loads and law values at the solution: those of the solve's last residual evaluation
+    // when it was at this λ (Newton's convergence test), else computed here.
+    let evaluated = super::evaluated_at(&ws.evaluated, &ws.evaluated_lambda, lambda, t);
     for (k, term) in p.terms.iter().enumerate() {
         let dim = term.law.load_dim();
-        term.load(lambda.as_slice(), &mut y);
-        if term.law.value(&y[..dim]) <= 0.0 {
+        let h = match evaluated {
+            Some(e) => {
+                y = e[k].load;
+                e[k].h
+            }
+            None => {
+                term.load(lambda.as_slice(), &mut y);
+                term.law.value(&y[..dim])
+            }
+        };
+        if h <= 0.0 {
             continue;
         }
         term.law.gradient(&y[..dim], &mut grad);
