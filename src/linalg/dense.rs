@@ -216,7 +216,7 @@ fn solve_kernel(
     b: &mut [f64],
 ) {
     let a = &a[..n * n];
-    let (perm, cs, tmp, b) = (&perm[..n], &cs[..n], &mut tmp[..n], &mut b[..n]);
+    let (perm, rs, cs, tmp, b) = (&perm[..n], &rs[..n], &cs[..n], &mut tmp[..n], &mut b[..n]);
     for (t, &p) in tmp.iter_mut().zip(perm) {
         *t = b[p] * rs[p];
     }
@@ -257,7 +257,7 @@ fn solve_transpose_kernel(
     b: &mut [f64],
 ) {
     let a = &a[..n * n];
-    let (perm, cs, tmp, b) = (&perm[..n], &cs[..n], &mut tmp[..n], &mut b[..n]);
+    let (perm, rs, cs, tmp, b) = (&perm[..n], &rs[..n], &cs[..n], &mut tmp[..n], &mut b[..n]);
     for i in 0..n {
         tmp[i] = b[i] * cs[i];
     }
