@@ -249,7 +249,7 @@ impl Kinematics {
     ///
     /// The trial points of a step are checked on φ alone; φ_q is evaluated only where it is
     /// factorised. Along a trajectory the solve starts with chord steps (see
-    /// [`Self::chord_steps`]), which usually converge without a factorisation of their own, so
+    /// `chord_steps`), which usually converge without a factorisation of their own, so
     /// that a sample costs one factorisation, the one at the solution that the rates and the
     /// dynamics need.
     pub fn solve_position(
