@@ -91,6 +91,27 @@ impl FrictionTerm {
         }
     }
 
+    /// y = Lₖλ into `y` and hₖ(y), this being term `k`: from `evaluated` (the last residual
+    /// evaluation, when it was at this λ: [`Workspace::evaluated_at`]) or computed here.
+    pub fn load_and_value(
+        &self,
+        k: usize,
+        lambda: &[f64],
+        evaluated: Option<&[Evaluated]>,
+        y: &mut [f64; MAX_LOAD],
+    ) -> f64 {
+        match evaluated {
+            Some(e) => {
+                *y = e[k].load;
+                e[k].h
+            }
+            None => {
+                self.load(lambda, y);
+                self.law.value(&y[..self.law.load_dim()])
+            }
+        }
+    }
+
     /// fₖ(λ) = hₖ(Lₖλ) + cₖ.
     pub fn magnitude(&self, lambda: &[f64]) -> f64 {
         let mut y = [0.0; MAX_LOAD];

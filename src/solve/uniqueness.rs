@@ -91,16 +91,7 @@ pub fn orientation(
     let evaluated = super::evaluated_at(&ws.evaluated, &ws.evaluated_lambda, lambda, t);
     for (k, term) in p.terms.iter().enumerate() {
         let dim = term.law.load_dim();
-        let h = match evaluated {
-            Some(e) => {
-                y = e[k].load;
-                e[k].h
-            }
-            None => {
-                term.load(lambda.as_slice(), &mut y);
-                term.law.value(&y[..dim])
-            }
-        };
+        let h = term.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
         if h <= 0.0 {
             continue;
         }
