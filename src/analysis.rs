@@ -488,20 +488,13 @@ impl<'s> Analysis<'s> {
                 q: &red.q,
             }),
         };
-        // Warm start (Newton): the solution of φ_qᵀλ = b + Σ dₖ f̂ₖ, one solve with the LU of φ_q that
-        // the kinematics left, as the frictionless start is, with the friction magnitudes f̂ₖ of the
-        // joints' loads extrapolated from the previous samples. Nothing of this sample but b and the
-        // geometry goes into it: the friction law is first evaluated at this sample by the iteration.
+        // Newton's warm start (see `LoadHistory::start`); the other methods start inside `solve`.
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
         let mut lambda = std::mem::replace(&mut self.scratch.lambda, DVector::zeros(0));
         // (Sized here: a failed sample leaves the buffer empty.)
         zeros(&mut lambda, problem.b.len());
-        lambda.copy_from(&problem.b);
-        if warm {
-            self.history
-                .add_predicted_friction(&problem.terms, time, &problem.b, &mut lambda);
-        }
-        self.kin.lu.solve_transpose(&mut lambda);
+        self.history
+            .start(&problem, warm, time, &mut self.kin.lu, &mut lambda);
         // A fully driven tree takes its O(n) pass without iteration (`solve::tree`).
         let solution =
             match solve::tree::solve(&problem, &mut self.kin.lu, &mut self.solver, &mut lambda) {
@@ -533,16 +526,8 @@ impl<'s> Analysis<'s> {
                 // Newton as `--method newton` runs it: from the warm start above, then (inside
                 // `solve`) afresh from the frictionless solution.
                 let warm = !self.history.is_empty();
-                lambda.copy_from(&problem.b);
-                if warm {
-                    self.history.add_predicted_friction(
-                        &problem.terms,
-                        time,
-                        &problem.b,
-                        &mut lambda,
-                    );
-                }
-                self.kin.lu.solve_transpose(&mut lambda);
+                self.history
+                    .start(&problem, warm, time, &mut self.kin.lu, &mut lambda);
                 let newton = solve::solve(
                     &problem,
                     Method::Newton,
@@ -1190,6 +1175,25 @@ impl LoadHistory {
             }
         }
         w
+    }
+
+    /// λ ← φ_q⁻ᵀ(b + Σ dₖ f̂ₖ) with `lu` (the LU of φ_q the kinematics left): with `warm`, Newton's
+    /// warm start, one solve as the frictionless start is, with the magnitudes f̂ₖ at the loads
+    /// predicted from the previous samples ([`Self::add_predicted_friction`]; nothing of this
+    /// sample but b and the geometry goes into them); without, the frictionless solution.
+    fn start(
+        &mut self,
+        p: &Problem,
+        warm: bool,
+        time: f64,
+        lu: &mut crate::linalg::Factorization,
+        lambda: &mut DVector<f64>,
+    ) {
+        lambda.copy_from(&p.b);
+        if warm {
+            self.add_predicted_friction(&p.terms, time, &p.b, lambda);
+        }
+        lu.solve_transpose(lambda);
     }
 
     /// Adds Σ dₖ f̂ₖ to `rhs`: f̂ₖ = hₖ(ŷₖ) + cₖ with ŷₖ the predicted loads (see the type's doc),
