@@ -1,6 +1,6 @@
 //! Newton's warm start: the friction of a sample predicted from the previous samples.
 
-use crate::linalg::Factorization;
+use crate::linalg::{Factorization, Lu};
 use crate::solve::{FrictionTerm, Problem, MAX_LOAD};
 use nalgebra::DVector;
 
@@ -37,8 +37,10 @@ pub(super) struct LoadHistory {
     sensitive: [bool; HISTORY],
     /// Per joint, slot and load row: φ_q⁻¹lᵣ, n entries each (joint-major, then slot, then row).
     sensitivity: Vec<f64>,
-    /// One dense row lᵣ, solved in place; then b + Σ dⱼf̂ⱼ.
+    /// One dense row lᵣ, solved in place.
     row: DVector<f64>,
+    /// Scratch of the predicted equations ([`Predicted`]), sized once.
+    predicted: Predicted,
     /// Slots filled (at most HISTORY); the newest is `newest`.
     len: usize,
     newest: usize,
@@ -52,6 +54,20 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         sum += a[i] * b[i];
     }
     sum
+}
+
+/// y ← a·x (`set`) or y ← y + a·x, over y's length (a plain loop, as [`dot`]).
+fn axpy_or_set(a: f64, x: &[f64], y: &mut [f64], set: bool) {
+    let x = &x[..y.len()];
+    if set {
+        for i in 0..y.len() {
+            y[i] = a * x[i];
+        }
+    } else {
+        for i in 0..y.len() {
+            y[i] += a * x[i];
+        }
+    }
 }
 
 /// A joint's load vector and friction magnitude in one recorded sample.
@@ -71,6 +87,7 @@ impl LoadHistory {
             sensitive: [false; HISTORY],
             sensitivity: vec![0.0; joints * HISTORY * MAX_LOAD * n],
             row: DVector::zeros(n),
+            predicted: Predicted::new(joints, n),
             len: 0,
             newest: 0,
         }
@@ -177,10 +194,12 @@ impl LoadHistory {
         lu.solve_transpose(lambda);
     }
 
-    /// Adds Σ dₖ f̂ₖ to `rhs`: f̂ₖ = hₖ(ŷₖ) + cₖ with ŷₖ the predicted loads (see the type's doc),
-    /// from the newest consecutive samples that had them (none: f̂ₖ = 0, the frictionless start
-    /// for that term). `b` is this sample's right-hand side without the friction terms.
-    fn add_predicted_friction(
+    /// Adds Σ dₖ f̂ₖ to `rhs`, with f̂ₖ the friction magnitudes predicted from the newest
+    /// consecutive samples that had term k's loads (none: f̂ₖ = 0, the frictionless start for
+    /// that term). `b` is this sample's right-hand side without the friction terms. With the
+    /// sensitivities: the magnitudes that solve the predicted equations ([`Predicted`]); else
+    /// hₖ at the extrapolated loads.
+    pub(super) fn add_predicted_friction(
         &mut self,
         terms: &[FrictionTerm],
         time: f64,
@@ -190,53 +209,35 @@ impl LoadHistory {
         let n = self.n;
         let sensitive =
             n > 0 && b.len() == n && (0..self.len).all(|age| self.sensitive[self.slot(age)]);
-        let mut moved = std::mem::take(&mut self.row);
-        // Most terms have loads in every recorded sample: their weights are computed once.
-        let full = self.weights(self.len, time);
-        let weights = |count: usize| {
-            if count == self.len {
-                full
-            } else {
-                self.weights(count, time)
-            }
-        };
         if sensitive {
-            // b + Σ dⱼf̂ⱼ with the magnitudes extrapolated.
-            moved.copy_from(b);
-            for t in terms {
-                let count = self.count(t.joint);
-                let w = weights(count);
-                let f: f64 = (0..count)
-                    .map(|i| w[i] * self.load[t.joint][self.slot(i)].map_or(0.0, |(_, f)| f))
-                    .sum();
+            self.predict_magnitudes(terms, time, b);
+            for (t, &f) in terms.iter().zip(&self.predicted.magnitude) {
                 for &(i, d) in &t.geometry.dir {
-                    moved[i] += f * d;
+                    rhs[i] += f * d;
                 }
             }
+            return;
         }
-        let moved_slice = moved.as_slice();
+        // Most terms have loads in every recorded sample: their weights are computed once.
+        let full = self.weights(self.len, time);
         for t in terms {
             let count = self.count(t.joint);
             if count == 0 {
                 continue;
             }
-            let w = weights(count);
+            let w = if count == self.len {
+                full
+            } else {
+                self.weights(count, time)
+            };
             let dim = t.law.load_dim();
             let mut y = [0.0; MAX_LOAD];
             for (i, &wi) in w.iter().enumerate().take(count) {
-                let si = self.slot(i);
-                if sensitive {
-                    // The rows of this joint and slot are contiguous, n entries each.
-                    let at = self.at(t.joint, si, 0);
-                    let rows = &self.sensitivity[at..at + dim * n];
-                    for (y, g) in y[..dim].iter_mut().zip(rows.chunks_exact(n)) {
-                        *y += wi * dot(g, moved_slice);
-                    }
-                } else {
-                    let (yi, _) = self.load[t.joint][si].as_ref().expect("counted above");
-                    for (y, yi) in y[..dim].iter_mut().zip(yi) {
-                        *y += wi * yi;
-                    }
+                let (yi, _) = self.load[t.joint][self.slot(i)]
+                    .as_ref()
+                    .expect("counted above");
+                for (y, yi) in y[..dim].iter_mut().zip(yi) {
+                    *y += wi * yi;
                 }
             }
             if !y.iter().all(|v| v.is_finite()) {
@@ -247,7 +248,226 @@ impl LoadHistory {
                 rhs[i] += f * d;
             }
         }
-        self.row = moved;
+    }
+
+    /// Solves the predicted equations of this sample for the friction magnitudes into
+    /// `self.predicted.magnitude` (see [`Predicted`]).
+    fn predict_magnitudes(&mut self, terms: &[FrictionTerm], time: f64, b: &DVector<f64>) {
+        let n = self.n;
+        let full = self.weights(self.len, time);
+        let mut predicted = std::mem::replace(&mut self.predicted, Predicted::new(0, 0));
+        let p = &mut predicted;
+        let nt = terms.len();
+        p.magnitude.clear();
+        p.magnitude.resize(nt, 0.0);
+        p.active.clear();
+        p.first.clear();
+        p.coupling.clear();
+        p.coupling.resize(nt * MAX_LOAD * nt, 0.0);
+        p.base.clear();
+        p.base.resize(nt, [0.0; MAX_LOAD]);
+        for (k, t) in terms.iter().enumerate() {
+            let count = self.count(t.joint);
+            p.active.push(count > 0);
+            if count == 0 {
+                continue;
+            }
+            let w = if count == self.len {
+                full
+            } else {
+                self.weights(count, time)
+            };
+            // Ĝₖ = Σᵢ wᵢGₖ,ᵢ over the samples, and f̂ₖ extrapolated: the first guess.
+            let dim = t.law.load_dim();
+            let len = dim * n;
+            let rows = &mut p.rows[..len];
+            for (i, &wi) in w.iter().enumerate().take(count) {
+                let slot = self.slot(i);
+                let at = self.at(t.joint, slot, 0);
+                axpy_or_set(wi, &self.sensitivity[at..at + len], rows, i == 0);
+                p.magnitude[k] += wi * self.load[t.joint][slot].map_or(0.0, |(_, f)| f);
+            }
+            // ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ: the base and the coupling coefficients.
+            for r in 0..dim {
+                let g = &rows[r * n..(r + 1) * n];
+                p.base[k][r] = dot(g, b.as_slice());
+                let coupling = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
+                for (c, s) in coupling.iter_mut().zip(terms) {
+                    let mut sum = 0.0;
+                    for &(i, d) in &s.geometry.dir {
+                        sum += g[i] * d;
+                    }
+                    *c = sum;
+                }
+            }
+        }
+        p.solve(terms);
+        self.predicted = predicted;
+    }
+}
+
+/// The predicted equations of a sample: ŷₖ = Ĝₖ(b + Σⱼ dⱼfⱼ) and fₖ = hₖ(ŷₖ) + cₖ, with Ĝₖ the
+/// load sensitivities extrapolated from the previous samples and this sample's b and friction
+/// directions dⱼ. They are the sample's own equations with its solution operator replaced by a
+/// prediction: no solve of this sample enters them, so solving them is part of the warm start and
+/// not an iteration (which is a solve of the sample's own equations), as a predictor-corrector's
+/// predictor is not a corrector step. A single pass (f at the loads of the extrapolated
+/// magnitudes) leaves an error that grows with μ: where the friction moments shift a small
+/// normal force by a comparable amount, Newton then needs a second step. Solved, only the error
+/// of Ĝ is left, and Newton's count no longer grows with μ.
+///
+/// They are solved by Newton on the magnitudes, F(f) = f − h(Ĝ(b + Df)) − c = 0: a system of
+/// one unknown per friction term, on coefficients computed once (a fixed point contracts only
+/// at a rate near μ and needs tens of passes). Where it does not converge (a kink of a law, or
+/// friction near self-locking in the prediction) the single pass is kept.
+#[derive(Debug, Clone)]
+struct Predicted {
+    /// Ĝₖ of one term: its load rows, n entries each.
+    rows: Vec<f64>,
+    /// Per term: Ĝₖb.
+    base: Vec<[f64; MAX_LOAD]>,
+    /// Per term, load row and term j: Ĝₖdⱼ (term-major, then row, then j).
+    coupling: Vec<f64>,
+    /// Per term: whether it has history (without, fₖ = 0: the frictionless start for it).
+    active: Vec<bool>,
+    /// Per term: the predicted magnitude.
+    magnitude: Vec<f64>,
+    /// The single pass's magnitudes (the fallback).
+    first: Vec<f64>,
+    /// Per term: the predicted loads at the current magnitudes.
+    load: Vec<[f64; MAX_LOAD]>,
+    /// Newton's matrix ∂F/∂f, padded with the identity to the number of joints (the most terms
+    /// a sample can have), so that one factorisation object serves every sample.
+    lu: Lu,
+    /// F(f), then Newton's step.
+    step: DVector<f64>,
+}
+
+/// Up to this many terms Newton's matrix on the predicted equations is a fixed-size one.
+const SMALL: usize = 4;
+/// Most Newton steps on the predicted equations (from the extrapolated magnitudes it mostly
+/// needs one).
+const PREDICTION_STEPS: usize = 6;
+/// Relative size of F at which Newton on the predicted equations stops. Solving them further
+/// does not improve the start: the prediction's own error (that of Ĝ) is larger. Measured on the
+/// slider-crank (`examples/profile_targets --samples MU`): the iteration counts for μ = 0.05 …
+/// 0.5 are the same for every tolerance from 1e-13 to 1e-4; at 1e-3 one sample more iterates.
+const PREDICTION_TOL: f64 = 1e-6;
+
+impl Predicted {
+    fn new(joints: usize, n: usize) -> Self {
+        Self {
+            rows: vec![0.0; MAX_LOAD * n],
+            base: Vec::with_capacity(joints),
+            coupling: Vec::with_capacity(joints * MAX_LOAD * joints),
+            active: Vec::with_capacity(joints),
+            magnitude: Vec::with_capacity(joints),
+            first: Vec::with_capacity(joints),
+            load: vec![[0.0; MAX_LOAD]; joints],
+            lu: Lu::new(joints),
+            step: DVector::zeros(joints),
+        }
+    }
+
+    /// Term k's predicted loads at the magnitudes `self.magnitude`.
+    fn loads(&self, k: usize, nt: usize, dim: usize) -> [f64; MAX_LOAD] {
+        let mut y = self.base[k];
+        for (r, y) in y[..dim].iter_mut().enumerate() {
+            let at = (k * MAX_LOAD + r) * nt;
+            for (c, f) in self.coupling[at..at + nt].iter().zip(&self.magnitude) {
+                *y += c * f;
+            }
+        }
+        y
+    }
+
+    /// Solves from the extrapolated magnitudes in `self.magnitude`, or keeps the single pass.
+    fn solve(&mut self, terms: &[FrictionTerm]) {
+        let nt = terms.len();
+        debug_assert!(nt <= self.lu.dim(), "at most one term a joint");
+        for step in 0..=PREDICTION_STEPS {
+            // F(f) into `step`, with each term's predicted loads kept for the matrix. Each term is
+            // measured against its own magnitude: moments and forces mix in F, and a common scale
+            // would make the stop depend on the length unit.
+            let (mut converged, mut finite) = (true, true);
+            self.step.fill(0.0);
+            for (k, t) in terms.iter().enumerate() {
+                if !self.active[k] {
+                    continue;
+                }
+                let dim = t.law.load_dim();
+                let y = self.loads(k, nt, dim);
+                let h = t.law.value(&y[..dim]) + t.constant;
+                if step == 0 {
+                    // The single pass: h at the extrapolated magnitudes' loads.
+                    self.first.push(h);
+                }
+                self.load[k] = y;
+                self.step[k] = self.magnitude[k] - h;
+                if !h.is_finite() {
+                    finite = false;
+                    break;
+                }
+                converged &= self.step[k].abs() <= PREDICTION_TOL * h.abs();
+            }
+            if !finite || step == PREDICTION_STEPS {
+                break;
+            }
+            if converged {
+                // f ← h(ŷ(f)): one pass more (at the first step, the single pass).
+                for (f, d) in self.magnitude.iter_mut().zip(self.step.iter()) {
+                    *f -= d;
+                }
+                return;
+            }
+            // ∂F/∂f = I − ∇hₖ(ŷₖ)·Ĝₖdⱼ, column-major.
+            let small = nt <= SMALL;
+            let m = if small { SMALL } else { self.lu.dim() };
+            let mut fixed = nalgebra::SMatrix::<f64, SMALL, SMALL>::identity();
+            let a = if small {
+                fixed.as_mut_slice()
+            } else {
+                let a = self.lu.matrix_mut();
+                a.fill_with_identity();
+                a.as_mut_slice()
+            };
+            let mut grad = [0.0; MAX_LOAD];
+            for (k, t) in terms.iter().enumerate().filter(|&(k, _)| self.active[k]) {
+                let dim = t.law.load_dim();
+                t.law.gradient(&self.load[k][..dim], &mut grad);
+                for (r, g) in grad[..dim].iter().enumerate() {
+                    let at = (k * MAX_LOAD + r) * nt;
+                    for (j, c) in self.coupling[at..at + nt].iter().enumerate() {
+                        a[j * m + k] -= g * c;
+                    }
+                }
+            }
+            if small {
+                let mut rhs = nalgebra::SVector::<f64, SMALL>::zeros();
+                rhs.as_mut_slice()[..nt].copy_from_slice(&self.step.as_slice()[..nt]);
+                if !fixed.lu().solve_mut(&mut rhs) {
+                    break;
+                }
+                self.step.as_mut_slice()[..nt].copy_from_slice(&rhs.as_slice()[..nt]);
+            } else {
+                if !self.lu.factor_in_place() {
+                    break;
+                }
+                self.lu.solve(&mut self.step);
+            }
+            for (f, d) in self.magnitude.iter_mut().zip(self.step.iter()) {
+                *f -= d;
+            }
+        }
+        // Not converged: the single pass (the frictionless start where even it is not finite).
+        let all_finite = self.first.iter().all(|f| f.is_finite());
+        let mut first = self.first.iter();
+        for (f, &a) in self.magnitude.iter_mut().zip(&self.active) {
+            *f = match (a, all_finite) {
+                (true, true) => *first.next().expect("one per active term"),
+                _ => 0.0,
+            };
+        }
     }
 }
 
@@ -257,9 +477,12 @@ mod tests {
     use crate::constraints::{FrictionGeometry, Jacobian};
     use crate::friction::LoadLaw;
 
-    /// A journal (y = (F₁, F₂), f = r‖y‖) on 3 unknowns with a fixed φ_q: samples whose b jumps
-    /// about (the load turns by a non-polynomial angle) while the friction magnitude is linear in
-    /// time. Moved to the new b, the extrapolated loads are exact; as they are, far off.
+    /// A journal (y = (F₁, F₂), f = r‖y‖) on 3 unknowns with a fixed φ_q (so the sensitivities
+    /// extrapolate exactly): samples whose b jumps about (the load turns by a non-polynomial
+    /// angle) and whose load size, and so the friction magnitude, is not a polynomial in time
+    /// either, with the friction moment feeding back into the load (φ_q couples them). Solved
+    /// through the sensitivities, the predicted equations give the magnitude exactly; the loads
+    /// extrapolated as they are, far off.
     #[test]
     fn warm_start_follows_a_jumping_load_through_the_sensitivities() {
         let arm = 0.2;
@@ -284,7 +507,7 @@ mod tests {
         // Sample i: λ with the load y = (λ₀ + λ₁/2, λ₁) of size 10 + t (f linear in t) at the
         // angle 7t², λ₂ jumping too, and the b that makes it the solution: φ_qᵀλ = b + d f.
         let sample = |t: f64| {
-            let (size, angle) = (10.0 + t, 7.0 * t * t);
+            let (size, angle) = (10.0 + 3.0 * (2.3 * t).sin(), 7.0 * t * t);
             let y1 = size * angle.sin();
             let lambda = DVector::from_vec(vec![
                 size * angle.cos() - 0.5 * y1,
@@ -309,7 +532,7 @@ mod tests {
             history.add_predicted_friction(terms, t, &b, &mut rhs);
             rhs[2]
         };
-        let exact = arm * (10.0 + HISTORY as f64);
+        let exact = arm * (10.0 + 3.0 * (2.3 * HISTORY as f64).sin());
         let moved = predict(3, &mut lu);
         assert!((moved - exact).abs() < 1e-12 * exact, "{moved} vs {exact}");
         let plain = predict(0, &mut lu);
