@@ -1,4 +1,9 @@
 //! Newton's warm start: the friction of a sample predicted from the previous samples.
+//!
+//! The start is one solve with this sample's φ_q, as the frictionless start is, of
+//! φ_qᵀλ = b + Σ dₖf̂ₖ; everything here is about the predicted magnitudes f̂ₖ. [`LoadHistory`]
+//! records what each converged sample leaves (loads, magnitudes, load sensitivities);
+//! [`Predicted`] solves the next sample's equations with those sensitivities extrapolated.
 
 use crate::linalg::{Factorization, Lu};
 use crate::solve::{FrictionTerm, Problem, MAX_LOAD};
@@ -18,9 +23,9 @@ const HISTORY: usize = 4;
 /// recorded sample also keeps its load sensitivity Gₖ = Lₖφ_q⁻ᵀ (the rows φ_q⁻¹lᵣ: one solve of
 /// a load row, no friction in it, with that sample's factorisation). A converged sample has
 /// yₖ = Gₖ(b + Σ dⱼfⱼ), so the loads are predicted as ŷₖ = Ĝₖ(b + Σ dⱼf̂ⱼ) with this sample's b
-/// and friction directions dⱼ (a reversal flips them) and the extrapolated sensitivity Ĝₖ and
-/// magnitudes f̂ⱼ: only the slowly turning geometry and the change of the friction magnitudes
-/// are left to the polynomial. The sensitivities are kept for small dense systems (at most
+/// and friction directions dⱼ (a reversal flips them) and the extrapolated sensitivity Ĝₖ, and
+/// the magnitudes solve these predicted equations ([`Predicted`]): only the slowly turning
+/// geometry is left to the polynomial. The sensitivities are kept for small dense systems (at most
 /// [`SENSITIVITY_MAX`] unknowns: the rows cost a solve each) without redundant constraints (whose
 /// reduced unknowns are not comparable between samples); elsewhere the loads themselves are
 /// extrapolated.
@@ -176,9 +181,9 @@ impl LoadHistory {
     }
 
     /// λ ← φ_q⁻ᵀ(b + Σ dₖ f̂ₖ) with `lu` (the LU of φ_q the kinematics left): with `warm`, Newton's
-    /// warm start, one solve as the frictionless start is, with the magnitudes f̂ₖ at the loads
-    /// predicted from the previous samples ([`Self::add_predicted_friction`]; nothing of this
-    /// sample but b and the geometry goes into them); without, the frictionless solution.
+    /// warm start, one solve as the frictionless start is, with the magnitudes f̂ₖ predicted from
+    /// the previous samples ([`Self::add_predicted_friction`]; nothing of this sample but b and
+    /// the friction directions goes into them); without, the frictionless solution.
     pub(super) fn start(
         &mut self,
         p: &Problem,
