@@ -148,7 +148,7 @@ impl LoadHistory {
         };
         for t in terms.iter().chain(resting) {
             for (r, row) in t.geometry.load.iter().enumerate().take(t.law.load_dim()) {
-                self.row.fill(0.0);
+                self.row.as_mut_slice().fill(0.0);
                 for &(c, v) in row {
                     self.row[c] += v;
                 }
@@ -395,7 +395,7 @@ impl Predicted {
             // measured against its own magnitude: moments and forces mix in F, and a common scale
             // would make the stop depend on the length unit.
             let (mut converged, mut finite) = (true, true);
-            self.step.fill(0.0);
+            self.step.as_mut_slice().fill(0.0);
             for (k, t) in terms.iter().enumerate() {
                 if !self.active[k] {
                     continue;
@@ -420,7 +420,7 @@ impl Predicted {
             }
             if converged {
                 // f ← h(ŷ(f)): one pass more (at the first step, the single pass).
-                for (f, d) in self.magnitude.iter_mut().zip(self.step.iter()) {
+                for (f, d) in self.magnitude.iter_mut().zip(self.step.as_slice()) {
                     *f -= d;
                 }
                 return;
@@ -460,7 +460,7 @@ impl Predicted {
                 }
                 self.lu.solve(&mut self.step);
             }
-            for (f, d) in self.magnitude.iter_mut().zip(self.step.iter()) {
+            for (f, d) in self.magnitude.iter_mut().zip(self.step.as_slice()) {
                 *f -= d;
             }
         }
