@@ -126,10 +126,35 @@ struct Scratch {
     lambda: DVector<f64>,
     /// The frictionless multipliers.
     pure: DVector<f64>,
+    /// The friction range's problem at a joint at rest: its terms, b and multipliers.
+    range: (Vec<FrictionTerm>, DVector<f64>, DVector<f64>),
 }
 
 /// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
 /// `clone_from` allocates anew).
+/// `terms` ← `from` followed by `rest` with its friction on `side` (±1), over the storage `terms`
+/// already holds (the geometry's vectors are overwritten in place, not reallocated).
+fn copy_terms(
+    from: &[FrictionTerm],
+    rest: &FrictionTerm,
+    side: f64,
+    terms: &mut Vec<FrictionTerm>,
+) {
+    terms.truncate(from.len() + 1);
+    for (k, src) in from.iter().chain([rest]).enumerate() {
+        if k == terms.len() {
+            terms.push(src.clone());
+        }
+        let dst = &mut terms[k];
+        (dst.joint, dst.law, dst.constant) = (src.joint, src.law, src.constant);
+        dst.geometry.dir.clone_from(&src.geometry.dir);
+        dst.geometry.load.clone_from(&src.geometry.load);
+    }
+    for e in &mut terms[from.len()].geometry.dir {
+        e.1 *= side;
+    }
+}
+
 fn zeros(v: &mut DVector<f64>, n: usize) {
     if v.len() == n {
         // Over the slice: nalgebra's `fill` walks the matrix by strides, several times slower.
@@ -205,6 +230,7 @@ impl<'s> Analysis<'s> {
                 start: DVector::zeros(model.nq()),
                 lambda: DVector::zeros(model.nv()),
                 pure: DVector::zeros(model.nv()),
+                range: (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
             },
         }
     }
@@ -606,16 +632,27 @@ impl<'s> Analysis<'s> {
         let mut friction_range = std::mem::take(&mut out.friction_range);
         friction_range.clear();
         friction_range.resize(self.scene.mechanism.joints.len(), None);
+        // The problems are written over buffers kept from the last such sample (a clone of the
+        // problem and its terms was some thirty allocations a solve).
+        let (mut terms, mut b, mut l) = std::mem::replace(
+            &mut self.scratch.range,
+            (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
+        );
         for rest in &resting {
-            let mut bounds = Vec::new();
+            let (mut bounds, mut found) = ([0.0; 2], 0);
             for side in [1.0, -1.0] {
-                let mut term = rest.clone();
-                for e in &mut term.geometry.dir {
-                    e.1 *= side;
-                }
-                let mut with = problem.clone();
-                with.terms.push(term.clone());
-                let mut l = lambda.clone();
+                copy_terms(&problem.terms, rest, side, &mut terms);
+                zeros(&mut b, problem.b.len());
+                b.copy_from(&problem.b);
+                let with = Problem {
+                    jac: problem.jac,
+                    b,
+                    terms,
+                    moment_rows: problem.moment_rows,
+                    unreduced: problem.unreduced,
+                };
+                zeros(&mut l, lambda.len());
+                l.copy_from(&lambda);
                 if solve::solve(
                     &with,
                     Method::Newton,
@@ -627,13 +664,17 @@ impl<'s> Analysis<'s> {
                 )
                 .is_ok()
                 {
-                    bounds.push(side * term.magnitude(l.as_slice()));
+                    let term = with.terms.last().expect("the resting joint's term");
+                    bounds[found] = side * term.magnitude(l.as_slice());
+                    found += 1;
                 }
+                (b, terms) = (with.b, with.terms);
             }
-            if let [a, b] = bounds[..] {
+            if let (2, [a, b]) = (found, bounds) {
                 friction_range[rest.joint] = Some([a.min(b), a.max(b)]);
             }
         }
+        self.scratch.range = (terms, b, l);
         // The load sensitivities for Newton's next warm start (the other methods start from the
         // frictionless solution): small dense systems without reduction.
         let sensitivity = (opts.method == Method::Newton

@@ -50,33 +50,45 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
     }
     // The magnitudes fₖ = hₖ(Lₖλ) + cₖ, each joint's load and hₖ kept for the factorisation that
     // Newton makes next at this λ, the uniqueness test and the per-joint friction
-    // ([`Workspace::evaluated_at`]).
-    ws.f.clear();
-    ws.evaluated.clear();
-    for t in &p.terms {
-        let mut e = Evaluated {
+    // ([`Workspace::evaluated_at`]). Written in place over sized buffers (no push per term), the
+    // loads summed as [`FrictionTerm::load`](super::FrictionTerm::load) sums them.
+    let terms = p.terms.len();
+    ws.f.resize(terms, 0.0);
+    ws.evaluated.resize(
+        terms,
+        Evaluated {
             load: [0.0; MAX_LOAD],
             h: 0.0,
-        };
-        t.load(lambda.as_slice(), &mut e.load);
-        e.h = t.law.value(&e.load[..t.law.load_dim()]);
-        ws.f.push(e.h + t.constant);
-        ws.evaluated.push(e);
-    }
-    ws.evaluated_lambda.clear();
-    ws.evaluated_lambda.extend_from_slice(lambda.as_slice());
-    for (t, f) in p.terms.iter().zip(&ws.f) {
+        },
+    );
+    let l = lambda.as_slice();
+    for ((t, e), f) in p.terms.iter().zip(&mut ws.evaluated).zip(&mut ws.f) {
+        let dim = t.law.load_dim();
+        e.load = [0.0; MAX_LOAD];
+        for (y, row) in e.load.iter_mut().zip(&t.geometry.load) {
+            *y = row.iter().map(|&(c, v)| v * l[c]).sum();
+        }
+        e.h = t.law.value(&e.load[..dim]);
+        *f = e.h + t.constant;
         for &(i, d) in &t.geometry.dir {
-            r[i] -= f * d;
-            scale[i] += (d * f).abs();
+            r[i] -= *f * d;
+            scale[i] += (d * *f).abs();
         }
     }
-    // Force rows and moment rows, in one pass.
+    ws.evaluated_lambda.clear();
+    ws.evaluated_lambda.extend_from_slice(l);
+    // Force rows and moment rows, in one pass (plain comparisons skip a NaN as `f64::max` does,
+    // in fewer instructions).
     let (mut rmax, mut smax) = ([0.0f64; 2], [0.0f64; 2]);
     for ((r, s), &moment) in r.iter().zip(scale.iter()).zip(&p.moment_rows[..n]) {
         let g = usize::from(moment);
-        smax[g] = smax[g].max(*s);
-        rmax[g] = rmax[g].max(r.abs());
+        let (ra, sa) = (r.abs(), *s);
+        if sa > smax[g] {
+            smax[g] = sa;
+        }
+        if ra > rmax[g] {
+            rmax[g] = ra;
+        }
     }
     let mut worst: f64 = 0.0;
     for g in 0..2 {
