@@ -2,29 +2,132 @@
 //! and elimination structure) computed once and reused while the sparsity pattern is unchanged,
 //! as it is from one sample to the next.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Lu as FaerLu, SymbolicLu};
-use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, Par};
 use nalgebra::DVector;
 
 /// A sparse LU (faer) of a square matrix given as triplets: [`SparseLu::clear`], then
 /// [`SparseLu::push`] every entry, then factorise and solve.
-#[derive(Debug, Clone)]
+///
+/// Everything that depends only on the pattern is made once and kept while the pattern stays:
+/// the compressed-column structure, where each triplet lands in it, the symbolic factorisation,
+/// the numeric factors' storage and the scratch memory. A factorisation then sums the triplets
+/// into place and runs faer's numeric LU; nothing is allocated (at thousands of unknowns the
+/// allocations, copies and clears of building all that afresh were a fifth of a sample).
 pub struct SparseLu {
     n: usize,
     rows: Vec<usize>,
     cols: Vec<usize>,
     vals: Vec<f64>,
-    /// The pattern the symbolic data below was built for.
-    pattern: Vec<(usize, usize)>,
-    symbolic: Option<(
-        SymbolicSparseColMat<usize>,
-        Argsort<usize>,
-        SymbolicLu<usize>,
-    )>,
-    numeric: Option<FaerLu<usize, f64>>,
+    /// The pattern's structure, or None before the first factorisation.
+    structure: Option<Structure>,
+    /// The compressed-column values of the last factorised matrix.
+    csc_vals: Vec<f64>,
+    numeric: NumericLu<usize, f64>,
+    /// Whether `numeric` holds the factors of the last factorisation.
+    factored: bool,
+    /// Scratch for the factorisation and the solves (sized for both).
+    scratch: MemBuffer,
     /// 1 after a successful factorisation, 0 after a failed one.
     pub pivot_ratio: f64,
+}
+
+/// What a pattern of triplets fixes.
+#[derive(Debug)]
+struct Structure {
+    /// The triplets' (row, column) pairs in push order.
+    pattern: Vec<(usize, usize)>,
+    /// Compressed columns of the pattern (duplicates merged).
+    csc: SymbolicSparseColMat<usize>,
+    /// Per triplet, its slot in the compressed values.
+    slot: Vec<usize>,
+    symbolic: SymbolicLu<usize>,
+}
+
+impl std::fmt::Debug for SparseLu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseLu")
+            .field("n", &self.n)
+            .field("entries", &self.vals.len())
+            .field("factored", &self.factored)
+            .field("pivot_ratio", &self.pivot_ratio)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Clone for SparseLu {
+    /// A copy with the same entries; the structure and factors are rebuilt at its first
+    /// factorisation.
+    fn clone(&self) -> Self {
+        Self {
+            rows: self.rows.clone(),
+            cols: self.cols.clone(),
+            vals: self.vals.clone(),
+            ..Self::new(self.n)
+        }
+    }
+}
+
+impl Structure {
+    /// The structure of the triplets (`rows`, `cols`) of an n × n matrix, or None if faer cannot
+    /// analyse it.
+    fn new(n: usize, rows: &[usize], cols: &[usize]) -> Option<Self> {
+        if rows.iter().chain(cols).any(|&i| i >= n) {
+            return None;
+        }
+        // Triplets bucketed by column (a counting sort), then by row within each column.
+        let mut start = vec![0usize; n + 1];
+        for &c in cols {
+            start[c + 1] += 1;
+        }
+        for c in 0..n {
+            start[c + 1] += start[c];
+        }
+        let mut order = vec![0usize; rows.len()];
+        let mut next = start.clone();
+        for (k, &c) in cols.iter().enumerate() {
+            order[next[c]] = k;
+            next[c] += 1;
+        }
+        for c in 0..n {
+            order[start[c]..start[c + 1]].sort_unstable_by_key(|&k| rows[k]);
+        }
+        let mut col_ptr = vec![0usize; n + 1];
+        let mut row_idx = Vec::with_capacity(rows.len());
+        let mut slot = vec![0usize; rows.len()];
+        let mut last = None;
+        for &k in &order {
+            let (r, c) = (rows[k], cols[k]);
+            if last != Some((r, c)) {
+                row_idx.push(r);
+                col_ptr[c + 1] += 1;
+                last = Some((r, c));
+            }
+            slot[k] = row_idx.len() - 1;
+        }
+        for c in 0..n {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let csc = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let symbolic = factorize_symbolic_lu(csc.as_ref(), Default::default()).ok()?;
+        Some(Self {
+            pattern: rows.iter().copied().zip(cols.iter().copied()).collect(),
+            csc,
+            slot,
+            symbolic,
+        })
+    }
+
+    fn matches(&self, rows: &[usize], cols: &[usize]) -> bool {
+        self.pattern.len() == rows.len()
+            && self
+                .pattern
+                .iter()
+                .zip(rows.iter().zip(cols))
+                .all(|(&(r, c), (&r2, &c2))| r == r2 && c == c2)
+    }
 }
 
 impl SparseLu {
@@ -35,9 +138,11 @@ impl SparseLu {
             rows: vec![],
             cols: vec![],
             vals: vec![],
-            pattern: vec![],
-            symbolic: None,
-            numeric: None,
+            structure: None,
+            csc_vals: vec![],
+            numeric: NumericLu::new(),
+            factored: false,
+            scratch: MemBuffer::new(StackReq::EMPTY),
             pivot_ratio: 0.0,
         }
     }
@@ -58,59 +163,52 @@ impl SparseLu {
 
     /// Factorises the pushed entries; false if the matrix is singular.
     pub fn factor(&mut self) -> bool {
-        self.numeric = None;
+        self.factored = false;
         self.pivot_ratio = 0.0;
-        let same = self.pattern.len() == self.rows.len()
-            && self
-                .pattern
-                .iter()
-                .zip(self.rows.iter().zip(&self.cols))
-                .all(|(&(r, c), (&r2, &c2))| r == r2 && c == c2);
-        if !same || self.symbolic.is_none() {
-            let idx: Vec<Pair<usize, usize>> = self
-                .rows
-                .iter()
-                .zip(&self.cols)
-                .map(|(&r, &c)| Pair::new(r, c))
-                .collect();
-            let Ok((sym, argsort)) =
-                SymbolicSparseColMat::try_new_from_indices(self.n, self.n, &idx)
-            else {
+        let same = self
+            .structure
+            .as_ref()
+            .is_some_and(|s| s.matches(&self.rows, &self.cols));
+        if !same {
+            self.structure = Structure::new(self.n, &self.rows, &self.cols);
+            let Some(s) = &self.structure else {
                 return false;
             };
-            let Ok(slu) = SymbolicLu::try_new(sym.as_ref()) else {
-                return false;
-            };
-            self.symbolic = Some((sym, argsort, slu));
-            self.pattern = self
-                .rows
-                .iter()
-                .copied()
-                .zip(self.cols.iter().copied())
-                .collect();
+            self.csc_vals = vec![0.0; s.csc.row_idx().len()];
+            let need = StackReq::any_of(&[
+                s.symbolic
+                    .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
+                s.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+            ]);
+            self.scratch = MemBuffer::new(need);
         }
-        let (sym, argsort, slu) = self.symbolic.as_ref().expect("built above");
-        let Ok(mat) = SparseColMat::new_from_argsort(sym.clone(), argsort, &self.vals) else {
-            return false;
-        };
-        match FaerLu::try_new_with_symbolic(slu.clone(), mat.as_ref()) {
-            Ok(lu) => {
-                self.numeric = Some(lu);
-                self.pivot_ratio = 1.0;
-                true
-            }
-            Err(_) => false,
+        let s = self.structure.as_ref().expect("built above");
+        self.csc_vals.fill(0.0);
+        for (&k, &v) in s.slot.iter().zip(&self.vals) {
+            self.csc_vals[k] += v;
         }
+        let mat = SparseColMatRef::new(s.csc.as_ref(), &self.csc_vals);
+        let stack = MemStack::new(&mut self.scratch);
+        let ok = s
+            .symbolic
+            .factorize_numeric_lu(&mut self.numeric, mat, Par::Seq, stack, Default::default())
+            .is_ok();
+        self.factored = ok;
+        self.pivot_ratio = if ok { 1.0 } else { 0.0 };
+        ok
     }
 
     /// x ← A⁻¹x (or A⁻ᵀx).
-    pub fn solve(&self, x: &mut DVector<f64>, transpose: bool) {
-        let lu = self.numeric.as_ref().expect("factorised before solving");
-        let mut m = faer::MatMut::from_column_major_slice_mut(x.as_mut_slice(), self.n, 1);
+    pub fn solve(&mut self, x: &mut DVector<f64>, transpose: bool) {
+        assert!(self.factored, "factorised before solving");
+        let s = self.structure.as_ref().expect("factorised");
+        let lu = LuRef::new_unchecked(&s.symbolic, &self.numeric);
+        let m = faer::MatMut::from_column_major_slice_mut(x.as_mut_slice(), self.n, 1);
+        let stack = MemStack::new(&mut self.scratch);
         if transpose {
-            lu.solve_transpose_in_place(m.as_mut());
+            lu.solve_transpose_in_place_with_conj(Conj::No, m, Par::Seq, stack);
         } else {
-            lu.solve_in_place(m.as_mut());
+            lu.solve_in_place_with_conj(Conj::No, m, Par::Seq, stack);
         }
         if !x.iter().all(|v| v.is_finite()) {
             x.fill(f64::NAN);
