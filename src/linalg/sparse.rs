@@ -258,4 +258,43 @@ mod tests {
             assert!((bt - &x).amax() < 1e-12);
         }
     }
+
+    /// Duplicates add up, a new pattern rebuilds the structure (the triplets in another order
+    /// too), and a singular matrix or an index out of range is refused, not a panic.
+    #[test]
+    fn duplicates_pattern_changes_and_refusals() {
+        let mut lu = SparseLu::new(3);
+        let solve = |lu: &mut SparseLu, entries: &[(usize, usize, f64)]| {
+            lu.clear();
+            for &(r, c, v) in entries {
+                lu.push(r, c, v);
+            }
+            if !lu.factor() {
+                return None;
+            }
+            let mut x = DVector::from_vec(vec![1.0, 2.0, 3.0]);
+            lu.solve(&mut x, false);
+            Some(x)
+        };
+        // diag(2, 4, 8) with the middle entry given as 1 + 3.
+        let x = solve(
+            &mut lu,
+            &[(0, 0, 2.0), (1, 1, 1.0), (2, 2, 8.0), (1, 1, 3.0)],
+        )
+        .unwrap();
+        assert!((x - DVector::from_vec(vec![0.5, 0.5, 0.375])).amax() < 1e-15);
+        // Another pattern, pushed column-last first: [[1, 0, 1], [0, 2, 0], [0, 0, 4]].
+        let x = solve(
+            &mut lu,
+            &[(2, 2, 4.0), (0, 2, 1.0), (1, 1, 2.0), (0, 0, 1.0)],
+        )
+        .unwrap();
+        assert!((x - DVector::from_vec(vec![0.25, 1.0, 0.75])).amax() < 1e-15);
+        // Singular (a zero column), then out of range.
+        assert!(solve(&mut lu, &[(0, 0, 1.0), (1, 1, 1.0), (2, 1, 1.0)]).is_none());
+        assert_eq!(lu.pivot_ratio, 0.0);
+        assert!(solve(&mut lu, &[(0, 0, 1.0), (1, 1, 1.0), (3, 2, 1.0)]).is_none());
+        // And back to a valid matrix.
+        assert!(solve(&mut lu, &[(0, 0, 2.0), (1, 1, 4.0), (2, 2, 8.0)]).is_some());
+    }
 }
