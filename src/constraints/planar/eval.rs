@@ -19,35 +19,48 @@ impl PlanarModel {
         q: &[f64],
         eval: &ConstraintEval,
     ) -> Matrix3<f64> {
-        let rows = joint.rows;
-        assert!(rows.len <= 3, "a planar joint has at most three rows");
         let mut w = Matrix3::zeros();
+        let Some((body, sign)) = Self::reacting_body(joint) else {
+            return w;
+        };
         let p = self.point_at(joint.child, joint.sc, q, eval);
         // The generalized force of the rows on a body is −φ_qᵀλ; reduce it to the joint point.
-        let mut at_point = |body: usize, sign: f64| {
-            let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
-            for k in 0..rows.len {
-                // The row's entries in the body's three columns, summed (as `Jacobian::get`
-                // does) in one pass over the row.
-                let mut g = [0.0; 3];
-                let (cols, vals) = eval.jac.row(rows.start + k);
-                for (&c, &v) in cols.iter().zip(vals) {
-                    if let Some(e) = c.checked_sub(3 * body).and_then(|e| g.get_mut(e)) {
-                        *e += v;
-                    }
-                }
-                let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
-                w[(0, k)] = sign * fx;
-                w[(1, k)] = sign * fy;
-                w[(2, k)] = sign * (mz - cross(d, Vector2::new(fx, fy)));
-            }
-        };
-        match (joint.child, joint.parent) {
-            (Some(c), _) => at_point(c, 1.0),
-            (None, Some(pb)) => at_point(pb, -1.0),
-            (None, None) => {}
+        let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
+        for k in 0..joint.rows.len {
+            let g = body_entries(&eval.jac, joint.rows.start + k, body);
+            let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
+            w[(0, k)] = sign * fx;
+            w[(1, k)] = sign * fy;
+            w[(2, k)] = sign * (mz - cross(d, Vector2::new(fx, fy)));
         }
         w
+    }
+
+    /// The force rows (Fx, Fy) of [`Self::reaction_map`] alone, one pair per row of the joint:
+    /// they do not depend on the joint point, and a journal's load is the force alone, so that the
+    /// per-sample friction geometry of a journal skips the point and the moments.
+    fn force_map(joint: &PlanarJoint, eval: &ConstraintEval) -> [[f64; 2]; 3] {
+        let mut w = [[0.0; 2]; 3];
+        if let Some((body, sign)) = Self::reacting_body(joint) {
+            for (k, wk) in w.iter_mut().enumerate().take(joint.rows.len) {
+                let g = body_entries(&eval.jac, joint.rows.start + k, body);
+                *wk = [sign * -g[0], sign * -g[1]];
+            }
+        }
+        w
+    }
+
+    /// The body whose generalized forces give a joint's reaction, with the sign that makes it the
+    /// parent's action on the child: the child, or the parent when the child is the ground. `None`
+    /// for a joint between two grounds. Checks the planar bound of three rows a joint.
+    #[inline]
+    fn reacting_body(joint: &PlanarJoint) -> Option<(usize, f64)> {
+        assert!(joint.rows.len <= 3, "a planar joint has at most three rows");
+        match (joint.child, joint.parent) {
+            (Some(c), _) => Some((c, 1.0)),
+            (None, Some(pb)) => Some((pb, -1.0)),
+            (None, None) => None,
+        }
     }
 
     /// World (plane) position of a body-fixed point.
@@ -61,6 +74,7 @@ impl PlanarModel {
     /// [`Self::point`] with the body's rotation taken from the evaluation at `q` when it has it
     /// (the same angle, bit for bit), to save the sine and cosine in the per-sample friction
     /// geometry.
+    #[inline]
     fn point_at(
         &self,
         body: BodyRef,
@@ -135,6 +149,28 @@ impl PlanarModel {
 }
 
 type SparseOut = Vec<(usize, f64)>;
+
+/// The entries of row `r` of φ_q in the three columns of `body`, summed (as [`Jacobian::get`]
+/// does, in the row's order, so bit for bit the same sums).
+///
+/// A planar row writes its entries a body at a time, the three columns (3b, 3b + 1, 3b + 2) of
+/// body b together ([`super::Row::columns_into`]), so that only the first column of each triple
+/// needs a look: the reaction maps of the friction geometry read these at every sample, and a
+/// test of every entry against the body's columns was most of their cost.
+#[inline]
+fn body_entries(jac: &Jacobian, r: usize, body: usize) -> [f64; 3] {
+    let (cols, vals) = jac.row(r);
+    debug_assert_eq!(cols.len() % 3, 0, "a planar row's entries come in triples");
+    let mut g = [0.0; 3];
+    for (c, v) in cols.chunks_exact(3).zip(vals.chunks_exact(3)) {
+        if c[0] == 3 * body {
+            g[0] += v[0];
+            g[1] += v[1];
+            g[2] += v[2];
+        }
+    }
+    g
+}
 
 impl PlanarModel {
     /// Gives `jac` the rows' pattern (the same at every configuration) unless it has it already,
@@ -267,7 +303,9 @@ impl Model for PlanarModel {
     ) {
         let pj = &self.joints[joint];
         out.dir.clear();
-        out.load.resize(2, Vec::new());
+        if out.load.len() != 2 {
+            out.load.resize(2, Vec::new());
+        }
         for l in &mut out.load {
             l.clear();
         }
@@ -289,9 +327,9 @@ impl Model for PlanarModel {
             }
         }
         // The load vector: (Fx, Fy) for a journal, (N, M) for a guide.
-        let w = self.reaction_map(pj, q, eval);
         match law {
             LoadLaw::Guide { .. } => {
+                let w = self.reaction_map(pj, q, eval);
                 let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
                     out.load[0].push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
@@ -300,9 +338,10 @@ impl Model for PlanarModel {
             }
             // The journal; the spatial laws are never chosen for a planar scene.
             _ => {
+                let w = Self::force_map(pj, eval);
                 for (k, c) in pj.rows.range().enumerate() {
-                    out.load[0].push((c, w[(0, k)]));
-                    out.load[1].push((c, w[(1, k)]));
+                    out.load[0].push((c, w[k][0]));
+                    out.load[1].push((c, w[k][1]));
                 }
             }
         }
