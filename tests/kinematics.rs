@@ -206,3 +206,49 @@ fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
         "{fifth:e} against {second:e} at second order"
     );
 }
+
+/// The planar evaluation walks a pin's two rows together ([`RowBlock`]); its φ, φ_q and bias
+/// are the row-by-row ones bit for bit (the model without a plan evaluates a row at a time), at
+/// configurations off the constraints with nonzero velocities, on the slider-crank and the
+/// four-bar. The plan pairs exactly the revolute joints' rows.
+#[test]
+fn paired_pin_rows_evaluate_as_the_rows_one_at_a_time() {
+    use tribo::constraints::planar::{build, detect_plane, RowBlock};
+    use tribo::constraints::{ConstraintEval, Model};
+    for (urdf, pins) in [("robots/slider_crank.urdf", 3), ("robots/four_bar.urdf", 4)] {
+        let mech = tribo::urdf::read_urdf(std::path::Path::new(urdf)).unwrap();
+        let driven = [mech.joint_id("crank_joint").unwrap()];
+        let paired = build(&mech, detect_plane(&mech).unwrap(), &driven);
+        let n_pins = paired
+            .plan
+            .iter()
+            .filter(|b| matches!(b, RowBlock::Pin(_)))
+            .count();
+        assert_eq!(n_pins, pins, "{urdf}: {:?}", paired.plan);
+        let mut single = paired.clone();
+        single.plan.clear();
+        let (m, nv) = (paired.m(), paired.nv());
+        for k in 0..5 {
+            let q: Vec<f64> = paired
+                .q0()
+                .iter()
+                .enumerate()
+                .map(|(i, q)| q + 0.1 * (k as f64 + 1.0) * ((i as f64) * 0.7).sin())
+                .collect();
+            let v: Vec<f64> = (0..nv).map(|i| (i as f64 * 1.3 + k as f64).cos()).collect();
+            let (mut a, mut b) = (ConstraintEval::new(m, nv), ConstraintEval::new(m, nv));
+            paired.eval(&q, &v, &mut a);
+            single.eval(&q, &v, &mut b);
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(a.phi.as_slice()), bits(b.phi.as_slice()), "{urdf}: φ");
+            assert_eq!(bits(&a.jac.val), bits(&b.jac.val), "{urdf}: φ_q");
+            assert_eq!(a.jac.col, b.jac.col, "{urdf}: φ_q's pattern");
+            assert_eq!(
+                bits(a.bias.as_slice()),
+                bits(b.bias.as_slice()),
+                "{urdf}: bias"
+            );
+            assert!(a.phi.amax() > 1e-3, "{urdf}: off the constraints");
+        }
+    }
+}

@@ -1,6 +1,6 @@
 //! Building the planar model from a mechanism: finding the plane, the bodies and the joint rows.
 
-use super::equations::{coordinate_row, Coordinate, Row};
+use super::equations::{coordinate_row, Coordinate, Row, RowBlock};
 use super::{PlanarBody, PlanarJoint, PlanarModel, PlaneFrame};
 use crate::constraints::DriverRow;
 use crate::constraints::RowRange;
@@ -326,6 +326,7 @@ pub fn build(mech: &Mechanism, frame: PlaneFrame, driven: &[JointId]) -> PlanarM
         bodies,
         body_of_link,
         joints,
+        plan: RowBlock::plan(&rows),
         rows,
         mimic_rows,
         drivers,

@@ -232,6 +232,148 @@ impl Row {
     }
 }
 
+/// How an evaluation walks the rows: a pin's two rows (the x and y components of one point
+/// coincidence, as revolute and fixed joints write them) together, the others one at a time.
+///
+/// The two rows of a pin share their bodies, their points and every product on the way (the
+/// points A s, their derivatives perp(A s), their acceleration terms), and are two thirds of a
+/// linkage's rows: evaluated together they cost about half, and each row's arithmetic is the same
+/// as on its own, so that the values are the same bit for bit. The plan is fixed by the rows
+/// ([`RowBlock::plan`]) and made once with the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowBlock {
+    /// Rows r (x) and r + 1 (y): `Row::Coincident` with axes 0 and 1 and the same bodies and points.
+    Pin(usize),
+    /// Row r on its own.
+    Single(usize),
+}
+
+impl RowBlock {
+    /// The plan of `rows`: every row once, in order, pins paired.
+    pub fn plan(rows: &[Row]) -> Vec<RowBlock> {
+        let mut plan = Vec::with_capacity(rows.len());
+        let mut r = 0;
+        while r < rows.len() {
+            if rows
+                .get(r + 1)
+                .is_some_and(|next| Self::is_pin(&rows[r], next))
+            {
+                plan.push(RowBlock::Pin(r));
+                r += 2;
+            } else {
+                plan.push(RowBlock::Single(r));
+                r += 1;
+            }
+        }
+        plan
+    }
+
+    /// Whether `x` and `y` are the x and y rows of one point coincidence.
+    fn is_pin(x: &Row, y: &Row) -> bool {
+        match (x, y) {
+            (
+                Row::Coincident {
+                    axis: 0,
+                    i,
+                    si,
+                    j,
+                    sj,
+                },
+                Row::Coincident {
+                    axis: 1,
+                    i: i2,
+                    si: si2,
+                    j: j2,
+                    sj: sj2,
+                },
+            ) => i == i2 && j == j2 && si == si2 && sj == sj2,
+            _ => false,
+        }
+    }
+
+    /// The rows of the block.
+    pub fn range(&self) -> std::ops::Range<usize> {
+        match *self {
+            RowBlock::Pin(r) => r..r + 2,
+            RowBlock::Single(r) => r..r + 1,
+        }
+    }
+
+    /// The number of rows of a plan (one past its last row).
+    pub fn rows(plan: &[RowBlock]) -> usize {
+        plan.last().map_or(0, |b| b.range().end)
+    }
+}
+
+/// The two rows of a pin ([`RowBlock::Pin`]): body i with its point si, body j with sj.
+#[derive(Debug, Clone, Copy)]
+pub struct Pin<'a> {
+    /// Body i's state (the ground's for `None`).
+    bi: &'a BodyState,
+    /// Body j's state.
+    bj: &'a BodyState,
+    si: Vector2<f64>,
+    sj: Vector2<f64>,
+    i: BodyRef,
+    j: BodyRef,
+}
+
+impl<'a> Pin<'a> {
+    /// The pin of `row` (a `Row::Coincident`; its axis is ignored) over `states`.
+    #[inline(always)]
+    pub fn of(row: &Row, states: &'a [BodyState]) -> Option<Self> {
+        match *row {
+            Row::Coincident { i, si, j, sj, .. } => Some(Pin {
+                bi: state(states, i),
+                bj: state(states, j),
+                si,
+                sj,
+                i,
+                j,
+            }),
+            _ => None,
+        }
+    }
+
+    /// φ of the x and y rows, as [`Row::value_into`] gives them one at a time.
+    #[inline(always)]
+    pub fn values(&self) -> [f64; 2] {
+        let d = self.bj.point(self.sj) - self.bi.point(self.si);
+        let (mut x, mut y) = (0.0, 0.0);
+        x += 1.0 * d[0];
+        y += 1.0 * d[1];
+        [x, y]
+    }
+
+    /// Writes the φ_q entries of the x row, then of the y row, at `out[*at..]` as
+    /// [`Row::jacobian_into`] writes them one row at a time, advancing `at`.
+    #[inline(always)]
+    pub fn jacobian_into(&self, out: &mut [f64], at: &mut usize) {
+        let c = 1.0;
+        let (dj, di) = (self.bj.dpoint_dphi(self.sj), self.bi.dpoint_dphi(self.si));
+        for e in [Vector2::x(), Vector2::y()] {
+            let mut put = |b: BodyRef, dr: Vector2<f64>, dphi: f64| {
+                if b.is_some() {
+                    out[*at..*at + 3].copy_from_slice(&[dr.x, dr.y, dphi]);
+                    *at += 3;
+                }
+            };
+            put(self.j, e * c, c * e.dot(&dj));
+            put(self.i, -e * c, -c * e.dot(&di));
+        }
+    }
+
+    /// φ̇_q q̇ of the x and y rows, as [`Row::bias_into`] gives them one at a time.
+    #[inline(always)]
+    pub fn biases(&self) -> [f64; 2] {
+        let dd = self.bj.point_accel_bias(self.sj) - self.bi.point_accel_bias(self.si);
+        let (mut x, mut y) = (0.0, 0.0);
+        x += 1.0 * Vector2::x().dot(&dd);
+        y += 1.0 * Vector2::y().dot(&dd);
+        [x, y]
+    }
+}
+
 /// The free coordinate of a revolute or prismatic joint, as a row (value = joint position).
 pub fn coordinate_row(coord: &Coordinate) -> Row {
     match *coord {

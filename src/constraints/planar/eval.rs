@@ -1,7 +1,8 @@
 //! The planar model as a [`Model`]: evaluation of the rows, reactions, friction geometry, forces.
 
 use super::body::{cross, perp, rot, BodyRef, BodyState};
-use super::{PlanarJoint, PlanarModel};
+use super::equations::Pin;
+use super::{PlanarJoint, PlanarModel, Row, RowBlock};
 use crate::constraints::{
     ConstraintEval, DriverRow, EvalParts, FrictionGeometry, Jacobian, LinkMotion, Model, RowRange,
 };
@@ -150,6 +151,24 @@ impl PlanarModel {
 
 type SparseOut = Vec<(usize, f64)>;
 
+impl PlanarModel {
+    /// φ of one row.
+    #[inline(always)]
+    fn row_value(eq: &Row, states: &[BodyState]) -> f64 {
+        let mut phi = 0.0;
+        eq.value_into(states, 1.0, &mut phi);
+        phi
+    }
+
+    /// φ̇_q q̇ of one row.
+    #[inline(always)]
+    fn row_bias(eq: &Row, states: &[BodyState]) -> f64 {
+        let mut bias = 0.0;
+        eq.bias_into(states, 1.0, &mut bias);
+        bias
+    }
+}
+
 /// The entries of row `r` of φ_q in the three columns of `body`, summed (as [`Jacobian::get`]
 /// does, in the row's order, so bit for bit the same sums).
 ///
@@ -234,26 +253,76 @@ impl Model for PlanarModel {
             states.clear();
             states.extend((0..self.bodies.len()).map(|b| BodyState::of(Some(b), q, v)));
         }
+        let by_plan = RowBlock::rows(&self.plan) == self.rows.len();
         if parts.phi {
-            for (r, eq) in self.rows.iter().enumerate() {
-                let mut phi = 0.0;
-                eq.value_into(&states, 1.0, &mut phi);
-                out.phi[r] = phi;
+            let phi = out.phi.as_mut_slice();
+            if by_plan {
+                for block in &self.plan {
+                    match *block {
+                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
+                            Some(pin) => phi[r..r + 2].copy_from_slice(&pin.values()),
+                            None => {
+                                for (phi, eq) in phi[r..r + 2].iter_mut().zip(&self.rows[r..]) {
+                                    *phi = Self::row_value(eq, &states);
+                                }
+                            }
+                        },
+                        RowBlock::Single(r) => phi[r] = Self::row_value(&self.rows[r], &states),
+                    }
+                }
+            } else {
+                for (phi, eq) in phi.iter_mut().zip(&self.rows) {
+                    *phi = Self::row_value(eq, &states);
+                }
             }
         }
         if parts.jacobian {
             self.jacobian_pattern(&mut out.jac);
             let mut at = 0;
-            for eq in &self.rows {
-                eq.jacobian_into(&states, 1.0, &mut out.jac.val, &mut at);
+            let val = &mut out.jac.val;
+            if by_plan {
+                for block in &self.plan {
+                    match *block {
+                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
+                            Some(pin) => pin.jacobian_into(val, &mut at),
+                            None => {
+                                for eq in &self.rows[r..r + 2] {
+                                    eq.jacobian_into(&states, 1.0, val, &mut at);
+                                }
+                            }
+                        },
+                        RowBlock::Single(r) => {
+                            self.rows[r].jacobian_into(&states, 1.0, val, &mut at)
+                        }
+                    }
+                }
+            } else {
+                for eq in &self.rows {
+                    eq.jacobian_into(&states, 1.0, val, &mut at);
+                }
             }
             assert_eq!(at, out.jac.val.len(), "the rows' pattern");
         }
         if parts.bias {
-            for (r, eq) in self.rows.iter().enumerate() {
-                let mut bias = 0.0;
-                eq.bias_into(&states, 1.0, &mut bias);
-                out.bias[r] = bias;
+            let bias = out.bias.as_mut_slice();
+            if by_plan {
+                for block in &self.plan {
+                    match *block {
+                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
+                            Some(pin) => bias[r..r + 2].copy_from_slice(&pin.biases()),
+                            None => {
+                                for (bias, eq) in bias[r..r + 2].iter_mut().zip(&self.rows[r..]) {
+                                    *bias = Self::row_bias(eq, &states);
+                                }
+                            }
+                        },
+                        RowBlock::Single(r) => bias[r] = Self::row_bias(&self.rows[r], &states),
+                    }
+                }
+            } else {
+                for (bias, eq) in bias.iter_mut().zip(&self.rows) {
+                    *bias = Self::row_bias(eq, &states);
+                }
             }
         }
         out.bodies = states;

@@ -13,7 +13,7 @@ mod eval;
 
 pub use body::{perp, rot, BodyRef, BodyState};
 pub use build::{build, detect_plane, NotPlanar};
-pub use equations::{Coordinate, Row};
+pub use equations::{Coordinate, Row, RowBlock};
 
 use super::{DriverRow, RowRange};
 use crate::model::{JointId, JointKind, LinkId};
@@ -108,6 +108,9 @@ pub struct PlanarModel {
     pub joints: Vec<PlanarJoint>,
     /// All rows: joints' rows, then mimic rows, then driver rows.
     pub rows: Vec<Row>,
+    /// How the evaluation walks `rows` ([`RowBlock::plan`] of them, made with the model; an
+    /// evaluation whose plan does not cover the rows walks them one at a time).
+    pub plan: Vec<RowBlock>,
     /// Rows of `<mimic>` constraints: (follower joint, row).
     pub mimic_rows: Vec<(JointId, usize)>,
     /// The driver rows, one per driven joint.
