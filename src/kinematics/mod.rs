@@ -39,6 +39,12 @@ impl Reduction {
     }
 }
 
+/// dst ← src, as one slice copy: nalgebra's `copy_from` walks the entries one by one through its
+/// strided iterators, which costs more than everything else around the copies of the hot loop.
+fn copy(dst: &mut DVector<f64>, src: &DVector<f64>) {
+    dst.as_mut_slice().copy_from_slice(src.as_slice());
+}
+
 /// Prescribed positions, velocities and accelerations of the drivers at one sample.
 #[derive(Debug, Clone, Default)]
 pub struct DriveTargets {
@@ -174,7 +180,7 @@ impl Kinematics {
 
     /// φ − target into `self.step`.
     fn residual_into_step(&mut self, model: &dyn Model, targets: &DriveTargets) {
-        self.step.copy_from(&self.eval.phi);
+        copy(&mut self.step, &self.eval.phi);
         for (d, t) in model.drivers().iter().zip(&targets.position) {
             self.step[d.row] -= t;
         }
@@ -184,7 +190,9 @@ impl Kinematics {
     fn scaled_residual(&mut self, model: &dyn Model, targets: &DriveTargets) -> f64 {
         self.residual_into_step(model, targets);
         let l = self.length_scale;
+        // (Over the slice: the matrix iterator of a DVector costs more than the arithmetic.)
         self.step
+            .as_slice()
             .iter()
             .zip(&self.angle_rows)
             .fold(0.0f64, |r, (v, &angle)| {
@@ -229,7 +237,7 @@ impl Kinematics {
     /// Solves φ_q x = `self.step` (m rows; least squares when redundant) into `self.dq`.
     fn solve_rows_from_step(&mut self) {
         match &self.reduction {
-            None => self.dq.copy_from(&self.step),
+            None => copy(&mut self.dq, &self.step),
             Some(red) => red.q.tr_mul_to(&self.step, &mut self.dq),
         }
         self.lu.solve(&mut self.dq);
@@ -342,7 +350,7 @@ impl Kinematics {
             if biggest.is_nan() || biggest > 1.0 {
                 break;
             }
-            self.q_old.copy_from(&self.q);
+            copy(&mut self.q_old, &self.q);
             model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), -1.0);
             self.eval_at_q(model, EvalParts::PHI);
             let new_res = self.scaled_residual(model, targets);
@@ -363,6 +371,7 @@ impl Kinematics {
     fn step_over_limit(&self) -> f64 {
         let l = self.length_scale;
         self.dq
+            .as_slice()
             .iter()
             .zip(&self.angular_velocities)
             .fold(0.0f64, |b, (v, &angular)| {
@@ -394,25 +403,31 @@ impl Kinematics {
     /// φ̇_q v for γ; φ and φ_q at the position are already evaluated and φ_q is factorised by
     /// [`Self::solve_position`].
     pub fn solve_rates(&mut self, model: &dyn Model, targets: &DriveTargets) {
-        self.step.fill(0.0);
+        self.step.as_mut_slice().fill(0.0);
         for (d, v) in model.drivers().iter().zip(&targets.velocity) {
             self.step[d.row] = *v;
         }
         self.solve_rows_from_step();
-        self.v.copy_from(&self.dq);
+        copy(&mut self.v, &self.dq);
         model.eval_parts(
             self.q.as_slice(),
             self.v.as_slice(),
             EvalParts::BIAS,
             &mut self.eval,
         );
-        self.step.copy_from(&self.eval.bias);
-        self.step.neg_mut();
+        for (s, b) in self
+            .step
+            .as_mut_slice()
+            .iter_mut()
+            .zip(self.eval.bias.as_slice())
+        {
+            *s = -b;
+        }
         for (d, a) in model.drivers().iter().zip(&targets.acceleration) {
             self.step[d.row] += *a;
         }
         self.solve_rows_from_step();
-        self.vdot.copy_from(&self.dq);
+        copy(&mut self.vdot, &self.dq);
     }
 
     /// Taylor prediction of the next configuration, `dt` later, so that the position solve
@@ -423,44 +438,63 @@ impl Kinematics {
     /// 30-fold, which saves one of the three chord steps of [`Self::solve_position`]. Returns
     /// the size of the predicted move, measured as [`Self::correction`] is.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
-        self.dq.copy_from(&self.v);
-        self.dq.axpy(0.5 * dt, &self.vdot, 1.0);
         let ratio = dt / self.dt_before;
         if self.dt_before > 0.0 && model.positions_are_vectors() && (0.5..=2.0).contains(&ratio) {
-            self.add_quintic_terms(dt);
-        } else if self.dt_before > 0.0 {
-            // + dt²/6 · (v̇ − v̇_before)/dt_before
-            let c = dt * dt / (6.0 * self.dt_before);
-            self.dq.axpy(c, &self.vdot, 1.0);
-            self.dq.axpy(-c, &self.vdot_before, 1.0);
+            self.predict_quintic(dt);
+        } else {
+            self.dq.copy_from(&self.v);
+            self.dq.axpy(0.5 * dt, &self.vdot, 1.0);
+            if self.dt_before > 0.0 {
+                // + dt²/6 · (v̇ − v̇_before)/dt_before
+                let c = dt * dt / (6.0 * self.dt_before);
+                self.dq.axpy(c, &self.vdot, 1.0);
+                self.dq.axpy(-c, &self.vdot_before, 1.0);
+            }
+            self.q_before.copy_from(&self.q);
+            self.v_before.copy_from(&self.v);
+            self.vdot_before.copy_from(&self.vdot);
         }
-        self.q_before.copy_from(&self.q);
-        self.v_before.copy_from(&self.v);
-        self.vdot_before.copy_from(&self.vdot);
         self.dt_before = dt;
         model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), dt);
         self.scaled_norm(model, &self.dq) * dt.abs()
     }
 
-    /// Adds to the predicted rate `dq` (the move over `dt`) the cubic, quartic and quintic terms
-    /// of the polynomial p(τ) = q + vτ + aτ²/2 + c₃τ³ + c₄τ⁴ + c₅τ⁵ that also takes the position,
-    /// velocity and acceleration of the sample before, at τ = h = −dt_before. With yₖ = cₖhᵏ and
-    /// the misfits R₀ = q_b − (q + vh + ah²/2), R₁ = v_b − (v + ah), R₂ = a_b − a, the three
-    /// conditions at h are y₃ + y₄ + y₅ = R₀, 3y₃ + 4y₄ + 5y₅ = R₁h, 6y₃ + 12y₄ + 20y₅ = R₂h², and
-    /// the terms at τ = dt are Σ yₖ (dt/h)ᵏ.
-    fn add_quintic_terms(&mut self, dt: f64) {
+    /// The predicted rate `dq` (the move over `dt`) of the polynomial p(τ) = q + vτ + aτ²/2 +
+    /// c₃τ³ + c₄τ⁴ + c₅τ⁵ that also takes the position, velocity and acceleration of the sample
+    /// before, at τ = h = −dt_before; and the history moved on by a sample (this one's q, v, v̇
+    /// become the "before" of the next). With yₖ = cₖhᵏ and the misfits R₀ = q_b − (q + vh +
+    /// ah²/2), R₁ = v_b − (v + ah), R₂ = a_b − a, the three conditions at h are y₃ + y₄ + y₅ = R₀,
+    /// 3y₃ + 4y₄ + 5y₅ = R₁h, 6y₃ + 12y₄ + 20y₅ = R₂h², and the terms at τ = dt are Σ yₖ (dt/h)ᵏ.
+    ///
+    /// One pass over the coordinates (positions are vectors here, nq = nv), without index
+    /// checks: it runs at every sample.
+    fn predict_quintic(&mut self, dt: f64) {
         let h = -self.dt_before;
         let r = dt / h;
         let (r3, r4, r5) = (r * r * r, r * r * r * r, r * r * r * r * r);
-        for i in 0..self.dq.len() {
-            let (q, v, a) = (self.q[i], self.v[i], self.vdot[i]);
-            let r0 = self.q_before[i] - (q + v * h + 0.5 * a * h * h);
-            let r1 = (self.v_before[i] - (v + a * h)) * h;
-            let r2 = (self.vdot_before[i] - a) * h * h;
+        // (Over slices: the matrix iterators of a DVector cost more than the arithmetic here.)
+        let coordinates = self
+            .q
+            .as_slice()
+            .iter()
+            .zip(self.v.as_slice())
+            .zip(self.vdot.as_slice())
+            .zip(self.q_before.as_mut_slice())
+            .zip(self.v_before.as_mut_slice())
+            .zip(self.vdot_before.as_mut_slice())
+            .zip(self.dq.as_mut_slice());
+        for ((((((&q, &v), &a), qb), vb), ab), dq) in coordinates {
+            // v + (dt/2)·a, as `axpy` adds it.
+            let mut d = 0.5 * dt * a + v;
+            let r0 = *qb - (q + v * h + 0.5 * a * h * h);
+            let r1 = (*vb - (v + a * h)) * h;
+            let r2 = (*ab - a) * h * h;
             let y3 = 10.0 * r0 - 4.0 * r1 + 0.5 * r2;
             let y4 = -15.0 * r0 + 7.0 * r1 - r2;
             let y5 = 6.0 * r0 - 3.0 * r1 + 0.5 * r2;
-            self.dq[i] += (y3 * r3 + y4 * r4 + y5 * r5) / dt;
+            d += (y3 * r3 + y4 * r4 + y5 * r5) / dt;
+            *dq = d;
+            (*qb, *vb, *ab) = (q, v, a);
         }
     }
 
@@ -478,7 +512,9 @@ impl Kinematics {
             self.angular_velocities.len(),
             "the model of `self`"
         );
-        dv.iter()
+        // (Over the slice: the matrix iterator of a DVector costs more than the arithmetic here.)
+        dv.as_slice()
+            .iter()
             .zip(&self.angular_velocities)
             .fold(0.0f64, |b, (v, &angular)| {
                 b.max(if angular {
