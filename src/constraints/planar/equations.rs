@@ -154,6 +154,7 @@ impl Row {
     }
 
     /// Writes c × the row's φ_q entries at `out[*at..]`, advancing `at`.
+    #[inline]
     pub fn jacobian_into(&self, states: &[BodyState], c: f64, out: &mut [f64], at: &mut usize) {
         let mut put = |b: BodyRef, dr: Vector2<f64>, dphi: f64| {
             if b.is_some() {
@@ -199,6 +200,7 @@ impl Row {
     }
 
     /// Adds c × the row's φ̇_q q̇ to `acc`.
+    #[inline]
     pub fn bias_into(&self, states: &[BodyState], c: f64, acc: &mut f64) {
         match *self {
             Row::Coincident { axis, i, si, j, sj } => {

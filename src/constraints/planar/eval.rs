@@ -176,7 +176,7 @@ impl PlanarModel {
 /// body b together ([`super::Row::columns_into`]), so that only the first column of each triple
 /// needs a look: the reaction maps of the friction geometry read these at every sample, and a
 /// test of every entry against the body's columns was most of their cost.
-#[inline]
+#[inline(always)]
 fn body_entries(jac: &Jacobian, r: usize, body: usize) -> [f64; 3] {
     let (cols, vals) = jac.row(r);
     debug_assert_eq!(cols.len() % 3, 0, "a planar row's entries come in triples");
@@ -375,9 +375,11 @@ impl Model for PlanarModel {
         if out.load.len() != 2 {
             out.load.resize(2, Vec::new());
         }
-        for l in &mut out.load {
-            l.clear();
-        }
+        let [load0, load1] = &mut out.load[..] else {
+            unreachable!("two load rows")
+        };
+        load0.clear();
+        load1.clear();
         // Unit friction on the child along/about the axis, and its reaction on the parent.
         match pj.kind {
             JointKind::Prismatic => {
@@ -386,14 +388,14 @@ impl Model for PlanarModel {
                 Self::add_force_at_point(pj.child, p, u, q, &mut out.dir);
                 Self::add_force_at_point(pj.parent, p, -u, q, &mut out.dir);
             }
-            _ => {
-                if let Some(c) = pj.child {
-                    out.dir.push((3 * c + 2, pj.sigma));
-                }
-                if let Some(p) = pj.parent {
-                    out.dir.push((3 * p + 2, -pj.sigma));
-                }
-            }
+            _ => match (pj.child, pj.parent) {
+                (Some(c), Some(p)) => out
+                    .dir
+                    .extend_from_slice(&[(3 * c + 2, pj.sigma), (3 * p + 2, -pj.sigma)]),
+                (Some(c), None) => out.dir.push((3 * c + 2, pj.sigma)),
+                (None, Some(p)) => out.dir.push((3 * p + 2, -pj.sigma)),
+                (None, None) => {}
+            },
         }
         // The load vector: (Fx, Fy) for a journal, (N, M) for a guide.
         match law {
@@ -401,16 +403,16 @@ impl Model for PlanarModel {
                 let w = self.reaction_map(pj, q, eval);
                 let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
-                    out.load[0].push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
-                    out.load[1].push((c, w[(2, k)]));
+                    load0.push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
+                    load1.push((c, w[(2, k)]));
                 }
             }
             // The journal; the spatial laws are never chosen for a planar scene.
             _ => {
                 let w = Self::force_map(pj, eval);
-                for (k, c) in pj.rows.range().enumerate() {
-                    out.load[0].push((c, w[k][0]));
-                    out.load[1].push((c, w[k][1]));
+                for (wk, c) in w.iter().zip(pj.rows.range()) {
+                    load0.push((c, wk[0]));
+                    load1.push((c, wk[1]));
                 }
             }
         }
