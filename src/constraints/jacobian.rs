@@ -141,7 +141,8 @@ pub struct ConstraintEval {
     /// φ̇_q v (so γ = −bias − φ_tt).
     pub bias: DVector<f64>,
     /// Scratch for the planar model's evaluation: the pose and velocity of every body, computed
-    /// once per evaluation for all rows.
+    /// once per evaluation for all rows (the velocities only by an evaluation of the bias, the
+    /// one part that reads them).
     pub bodies: Vec<crate::constraints::planar::BodyState>,
 }
 

@@ -66,14 +66,21 @@ impl BodyState {
     /// Sets the state to body `b`'s at (q, q̇), recomputing A(φ) only when φ changed (bit for
     /// bit): the kinematics evaluate φ, φ_q and the bias at the same position in turn.
     pub fn update(&mut self, b: usize, q: &[f64], qd: &[f64]) {
+        self.update_pose(b, q);
+        self.rd = Vector2::new(qd[3 * b], qd[3 * b + 1]);
+        self.omega = qd[3 * b + 2];
+    }
+
+    /// [`Self::update`] of the pose alone, leaving the velocities as they were: φ and φ_q do not
+    /// read them, and the position solve evaluates those alone, several times a sample.
+    #[inline]
+    pub fn update_pose(&mut self, b: usize, q: &[f64]) {
         let phi = q[3 * b + 2];
         if phi.to_bits() != self.phi.to_bits() {
             self.phi = phi;
             self.a = rot(phi);
         }
         self.r = Vector2::new(q[3 * b], q[3 * b + 1]);
-        self.rd = Vector2::new(qd[3 * b], qd[3 * b + 1]);
-        self.omega = qd[3 * b + 2];
     }
 
     /// The pose alone (velocities zero).

@@ -246,8 +246,13 @@ impl Model for PlanarModel {
     fn eval_parts(&self, q: &[f64], v: &[f64], parts: EvalParts, out: &mut ConstraintEval) {
         let mut states = std::mem::take(&mut out.bodies);
         if states.len() == self.bodies.len() {
+            // The velocities only where the bias is asked for (the others do not read them).
             for (b, st) in states.iter_mut().enumerate() {
-                st.update(b, q, v);
+                if parts.bias {
+                    st.update(b, q, v);
+                } else {
+                    st.update_pose(b, q);
+                }
             }
         } else {
             states.clear();
