@@ -1,7 +1,8 @@
 //! The planar model as a [`Model`]: evaluation of the rows, reactions, friction geometry, forces.
 
 use super::body::{cross, perp, rot, BodyRef, BodyState};
-use super::{PlanarJoint, PlanarModel};
+use super::equations::Pin;
+use super::{PlanarJoint, PlanarModel, Row, RowBlock};
 use crate::constraints::{
     ConstraintEval, DriverRow, EvalParts, FrictionGeometry, Jacobian, LinkMotion, Model, RowRange,
 };
@@ -19,35 +20,48 @@ impl PlanarModel {
         q: &[f64],
         eval: &ConstraintEval,
     ) -> Matrix3<f64> {
-        let rows = joint.rows;
-        assert!(rows.len <= 3, "a planar joint has at most three rows");
         let mut w = Matrix3::zeros();
+        let Some((body, sign)) = Self::reacting_body(joint) else {
+            return w;
+        };
         let p = self.point_at(joint.child, joint.sc, q, eval);
         // The generalized force of the rows on a body is −φ_qᵀλ; reduce it to the joint point.
-        let mut at_point = |body: usize, sign: f64| {
-            let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
-            for k in 0..rows.len {
-                // The row's entries in the body's three columns, summed (as `Jacobian::get`
-                // does) in one pass over the row.
-                let mut g = [0.0; 3];
-                let (cols, vals) = eval.jac.row(rows.start + k);
-                for (&c, &v) in cols.iter().zip(vals) {
-                    if let Some(e) = c.checked_sub(3 * body).and_then(|e| g.get_mut(e)) {
-                        *e += v;
-                    }
-                }
-                let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
-                w[(0, k)] = sign * fx;
-                w[(1, k)] = sign * fy;
-                w[(2, k)] = sign * (mz - cross(d, Vector2::new(fx, fy)));
-            }
-        };
-        match (joint.child, joint.parent) {
-            (Some(c), _) => at_point(c, 1.0),
-            (None, Some(pb)) => at_point(pb, -1.0),
-            (None, None) => {}
+        let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
+        for k in 0..joint.rows.len {
+            let g = body_entries(&eval.jac, joint.rows.start + k, body);
+            let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
+            w[(0, k)] = sign * fx;
+            w[(1, k)] = sign * fy;
+            w[(2, k)] = sign * (mz - cross(d, Vector2::new(fx, fy)));
         }
         w
+    }
+
+    /// The force rows (Fx, Fy) of [`Self::reaction_map`] alone, one pair per row of the joint:
+    /// they do not depend on the joint point, and a journal's load is the force alone, so that the
+    /// per-sample friction geometry of a journal skips the point and the moments.
+    fn force_map(joint: &PlanarJoint, eval: &ConstraintEval) -> [[f64; 2]; 3] {
+        let mut w = [[0.0; 2]; 3];
+        if let Some((body, sign)) = Self::reacting_body(joint) {
+            for (k, wk) in w.iter_mut().enumerate().take(joint.rows.len) {
+                let g = body_entries(&eval.jac, joint.rows.start + k, body);
+                *wk = [sign * -g[0], sign * -g[1]];
+            }
+        }
+        w
+    }
+
+    /// The body whose generalized forces give a joint's reaction, with the sign that makes it the
+    /// parent's action on the child: the child, or the parent when the child is the ground. `None`
+    /// for a joint between two grounds. Checks the planar bound of three rows a joint.
+    #[inline]
+    fn reacting_body(joint: &PlanarJoint) -> Option<(usize, f64)> {
+        assert!(joint.rows.len <= 3, "a planar joint has at most three rows");
+        match (joint.child, joint.parent) {
+            (Some(c), _) => Some((c, 1.0)),
+            (None, Some(pb)) => Some((pb, -1.0)),
+            (None, None) => None,
+        }
     }
 
     /// World (plane) position of a body-fixed point.
@@ -61,6 +75,7 @@ impl PlanarModel {
     /// [`Self::point`] with the body's rotation taken from the evaluation at `q` when it has it
     /// (the same angle, bit for bit), to save the sine and cosine in the per-sample friction
     /// geometry.
+    #[inline]
     fn point_at(
         &self,
         body: BodyRef,
@@ -137,6 +152,46 @@ impl PlanarModel {
 type SparseOut = Vec<(usize, f64)>;
 
 impl PlanarModel {
+    /// φ of one row.
+    #[inline(always)]
+    fn row_value(eq: &Row, states: &[BodyState]) -> f64 {
+        let mut phi = 0.0;
+        eq.value_into(states, 1.0, &mut phi);
+        phi
+    }
+
+    /// φ̇_q q̇ of one row.
+    #[inline(always)]
+    fn row_bias(eq: &Row, states: &[BodyState]) -> f64 {
+        let mut bias = 0.0;
+        eq.bias_into(states, 1.0, &mut bias);
+        bias
+    }
+}
+
+/// The entries of row `r` of φ_q in the three columns of `body`, summed (as [`Jacobian::get`]
+/// does, in the row's order, so bit for bit the same sums).
+///
+/// A planar row writes its entries a body at a time, the three columns (3b, 3b + 1, 3b + 2) of
+/// body b together ([`super::Row::columns_into`]), so that only the first column of each triple
+/// needs a look: the reaction maps of the friction geometry read these at every sample, and a
+/// test of every entry against the body's columns was most of their cost.
+#[inline(always)]
+fn body_entries(jac: &Jacobian, r: usize, body: usize) -> [f64; 3] {
+    let (cols, vals) = jac.row(r);
+    debug_assert_eq!(cols.len() % 3, 0, "a planar row's entries come in triples");
+    let mut g = [0.0; 3];
+    for (c, v) in cols.chunks_exact(3).zip(vals.chunks_exact(3)) {
+        if c[0] == 3 * body {
+            g[0] += v[0];
+            g[1] += v[1];
+            g[2] += v[2];
+        }
+    }
+    g
+}
+
+impl PlanarModel {
     /// Gives `jac` the rows' pattern (the same at every configuration) unless it has it already,
     /// so that an evaluation only writes the values.
     fn jacobian_pattern(&self, jac: &mut Jacobian) {
@@ -191,33 +246,88 @@ impl Model for PlanarModel {
     fn eval_parts(&self, q: &[f64], v: &[f64], parts: EvalParts, out: &mut ConstraintEval) {
         let mut states = std::mem::take(&mut out.bodies);
         if states.len() == self.bodies.len() {
+            // The velocities only where the bias is asked for (the others do not read them).
             for (b, st) in states.iter_mut().enumerate() {
-                st.update(b, q, v);
+                if parts.bias {
+                    st.update(b, q, v);
+                } else {
+                    st.update_pose(b, q);
+                }
             }
         } else {
             states.clear();
             states.extend((0..self.bodies.len()).map(|b| BodyState::of(Some(b), q, v)));
         }
+        let by_plan = RowBlock::rows(&self.plan) == self.rows.len();
         if parts.phi {
-            for (r, eq) in self.rows.iter().enumerate() {
-                let mut phi = 0.0;
-                eq.value_into(&states, 1.0, &mut phi);
-                out.phi[r] = phi;
+            let phi = out.phi.as_mut_slice();
+            if by_plan {
+                for block in &self.plan {
+                    match *block {
+                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
+                            Some(pin) => phi[r..r + 2].copy_from_slice(&pin.values()),
+                            None => {
+                                for (phi, eq) in phi[r..r + 2].iter_mut().zip(&self.rows[r..]) {
+                                    *phi = Self::row_value(eq, &states);
+                                }
+                            }
+                        },
+                        RowBlock::Single(r) => phi[r] = Self::row_value(&self.rows[r], &states),
+                    }
+                }
+            } else {
+                for (phi, eq) in phi.iter_mut().zip(&self.rows) {
+                    *phi = Self::row_value(eq, &states);
+                }
             }
         }
         if parts.jacobian {
             self.jacobian_pattern(&mut out.jac);
             let mut at = 0;
-            for eq in &self.rows {
-                eq.jacobian_into(&states, 1.0, &mut out.jac.val, &mut at);
+            let val = &mut out.jac.val;
+            if by_plan {
+                for block in &self.plan {
+                    match *block {
+                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
+                            Some(pin) => pin.jacobian_into(val, &mut at),
+                            None => {
+                                for eq in &self.rows[r..r + 2] {
+                                    eq.jacobian_into(&states, 1.0, val, &mut at);
+                                }
+                            }
+                        },
+                        RowBlock::Single(r) => {
+                            self.rows[r].jacobian_into(&states, 1.0, val, &mut at)
+                        }
+                    }
+                }
+            } else {
+                for eq in &self.rows {
+                    eq.jacobian_into(&states, 1.0, val, &mut at);
+                }
             }
             assert_eq!(at, out.jac.val.len(), "the rows' pattern");
         }
         if parts.bias {
-            for (r, eq) in self.rows.iter().enumerate() {
-                let mut bias = 0.0;
-                eq.bias_into(&states, 1.0, &mut bias);
-                out.bias[r] = bias;
+            let bias = out.bias.as_mut_slice();
+            if by_plan {
+                for block in &self.plan {
+                    match *block {
+                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
+                            Some(pin) => bias[r..r + 2].copy_from_slice(&pin.biases()),
+                            None => {
+                                for (bias, eq) in bias[r..r + 2].iter_mut().zip(&self.rows[r..]) {
+                                    *bias = Self::row_bias(eq, &states);
+                                }
+                            }
+                        },
+                        RowBlock::Single(r) => bias[r] = Self::row_bias(&self.rows[r], &states),
+                    }
+                }
+            } else {
+                for (bias, eq) in bias.iter_mut().zip(&self.rows) {
+                    *bias = Self::row_bias(eq, &states);
+                }
             }
         }
         out.bodies = states;
@@ -267,10 +377,14 @@ impl Model for PlanarModel {
     ) {
         let pj = &self.joints[joint];
         out.dir.clear();
-        out.load.resize(2, Vec::new());
-        for l in &mut out.load {
-            l.clear();
+        if out.load.len() != 2 {
+            out.load.resize(2, Vec::new());
         }
+        let [load0, load1] = &mut out.load[..] else {
+            unreachable!("two load rows")
+        };
+        load0.clear();
+        load1.clear();
         // Unit friction on the child along/about the axis, and its reaction on the parent.
         match pj.kind {
             JointKind::Prismatic => {
@@ -279,30 +393,31 @@ impl Model for PlanarModel {
                 Self::add_force_at_point(pj.child, p, u, q, &mut out.dir);
                 Self::add_force_at_point(pj.parent, p, -u, q, &mut out.dir);
             }
-            _ => {
-                if let Some(c) = pj.child {
-                    out.dir.push((3 * c + 2, pj.sigma));
-                }
-                if let Some(p) = pj.parent {
-                    out.dir.push((3 * p + 2, -pj.sigma));
-                }
-            }
+            _ => match (pj.child, pj.parent) {
+                (Some(c), Some(p)) => out
+                    .dir
+                    .extend_from_slice(&[(3 * c + 2, pj.sigma), (3 * p + 2, -pj.sigma)]),
+                (Some(c), None) => out.dir.push((3 * c + 2, pj.sigma)),
+                (None, Some(p)) => out.dir.push((3 * p + 2, -pj.sigma)),
+                (None, None) => {}
+            },
         }
         // The load vector: (Fx, Fy) for a journal, (N, M) for a guide.
-        let w = self.reaction_map(pj, q, eval);
         match law {
             LoadLaw::Guide { .. } => {
+                let w = self.reaction_map(pj, q, eval);
                 let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
-                    out.load[0].push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
-                    out.load[1].push((c, w[(2, k)]));
+                    load0.push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
+                    load1.push((c, w[(2, k)]));
                 }
             }
             // The journal; the spatial laws are never chosen for a planar scene.
             _ => {
-                for (k, c) in pj.rows.range().enumerate() {
-                    out.load[0].push((c, w[(0, k)]));
-                    out.load[1].push((c, w[(1, k)]));
+                let w = Self::force_map(pj, eval);
+                for (wk, c) in w.iter().zip(pj.rows.range()) {
+                    load0.push((c, wk[0]));
+                    load1.push((c, wk[1]));
                 }
             }
         }
