@@ -682,8 +682,16 @@ impl<'s> Analysis<'s> {
             && self.kin.reduction.is_none()
             && self.kin.lu.dense_mut().is_some())
         .then_some(&mut self.kin.lu);
-        self.history
-            .record(&problem.terms, &resting, time, &lambda, sensitivity);
+        // The solve's last residual evaluation, when at this λ, has the terms' loads and values.
+        let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
+        self.history.record(
+            &problem.terms,
+            &resting,
+            time,
+            &lambda,
+            evaluated,
+            sensitivity,
+        );
         // Without any friction: the loads alone (differs from the warm start's λ by the damping and
         // constant friction of `<dynamics>`).
         let mut pure = std::mem::replace(&mut self.scratch.pure, DVector::zeros(0));

@@ -6,7 +6,7 @@
 //! [`Predicted`] solves the next sample's equations with those sensitivities extrapolated.
 
 use crate::linalg::{Factorization, Lu};
-use crate::solve::{FrictionTerm, Problem, MAX_LOAD};
+use crate::solve::{Evaluated, FrictionTerm, Problem, MAX_LOAD};
 use nalgebra::DVector;
 
 /// Samples used by the warm-start extrapolation (a polynomial of degree HISTORY − 1).
@@ -42,8 +42,6 @@ pub(super) struct LoadHistory {
     sensitive: [bool; HISTORY],
     /// Per joint, slot and load row: φ_q⁻¹lᵣ, n entries each (joint-major, then slot, then row).
     sensitivity: Vec<f64>,
-    /// One dense row lᵣ, solved in place.
-    row: DVector<f64>,
     /// Scratch of the predicted equations ([`Predicted`]), sized once.
     predicted: Predicted,
     /// Slots filled (at most HISTORY); the newest is `newest`.
@@ -59,20 +57,6 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         sum += a[i] * b[i];
     }
     sum
-}
-
-/// y ← a·x (`set`) or y ← y + a·x, over y's length (a plain loop, as [`dot`]).
-fn axpy_or_set(a: f64, x: &[f64], y: &mut [f64], set: bool) {
-    let x = &x[..y.len()];
-    if set {
-        for i in 0..y.len() {
-            y[i] = a * x[i];
-        }
-    } else {
-        for i in 0..y.len() {
-            y[i] += a * x[i];
-        }
-    }
 }
 
 /// A joint's load vector and friction magnitude in one recorded sample.
@@ -91,7 +75,6 @@ impl LoadHistory {
             n,
             sensitive: [false; HISTORY],
             sensitivity: vec![0.0; joints * HISTORY * MAX_LOAD * n],
-            row: DVector::zeros(n),
             predicted: Predicted::new(joints, n),
             len: 0,
             newest: 0,
@@ -119,13 +102,19 @@ impl LoadHistory {
     /// Records the converged loads and magnitudes of this sample's terms and of the joints at rest
     /// (`resting`: their friction is not in the solution, but their loads are, and the next
     /// samples' terms continue them), and with `lu` (the LU of this sample's φ_q; None where the
-    /// sensitivities do not apply: a reduced or large system) their sensitivities.
+    /// sensitivities do not apply: a reduced or large system) their sensitivities. `evaluated`:
+    /// the solver's last residual evaluation of `terms` when it was at `lambda`
+    /// ([`Workspace::evaluated_at`](crate::solve::Workspace::evaluated_at)), whose loads and law
+    /// values are then taken as they are (the same arithmetic at the same λ).
+    // Not inlined: one call a sample, and callgrind then reports it apart from `solve_sample`.
+    #[inline(never)]
     pub(super) fn record(
         &mut self,
         terms: &[FrictionTerm],
         resting: &[FrictionTerm],
         time: f64,
         lambda: &DVector<f64>,
+        evaluated: Option<&[Evaluated]>,
         lu: Option<&mut Factorization>,
     ) {
         self.newest = (self.newest + 1) % HISTORY;
@@ -135,27 +124,38 @@ impl LoadHistory {
         for l in &mut self.load {
             l[slot] = None;
         }
-        for t in terms.iter().chain(resting) {
+        let evaluated = evaluated.filter(|e| e.len() == terms.len());
+        for (k, t) in terms.iter().enumerate() {
             let mut y = [0.0; MAX_LOAD];
-            t.load(lambda.as_slice(), &mut y);
-            let f = t.law.value(&y[..t.law.load_dim()]) + t.constant;
-            self.load[t.joint][slot] = Some((y, f));
+            let h = t.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
+            self.load[t.joint][slot] = Some((y, h + t.constant));
+        }
+        for t in resting {
+            let mut y = [0.0; MAX_LOAD];
+            let h = t.load_and_value(0, lambda.as_slice(), None, &mut y);
+            self.load[t.joint][slot] = Some((y, h + t.constant));
         }
         let n = self.n;
         self.sensitive[slot] = false;
-        let Some(lu) = lu.filter(|_| n > 0 && lambda.len() == n) else {
+        let Some(lu) = lu
+            .and_then(Factorization::dense_mut)
+            .filter(|lu| n > 0 && lambda.len() == n && lu.dim() == n)
+        else {
             return;
         };
+        // Each term's load rows lᵣ, written where their sensitivities φ_q⁻¹lᵣ are kept (one after
+        // another), and solved there in one sweep.
         for t in terms.iter().chain(resting) {
-            for (r, row) in t.geometry.load.iter().enumerate().take(t.law.load_dim()) {
-                self.row.as_mut_slice().fill(0.0);
+            let dim = t.law.load_dim();
+            let at = self.at(t.joint, slot, 0);
+            let rows = &mut self.sensitivity[at..at + dim * n];
+            rows.fill(0.0);
+            for (r, row) in t.geometry.load.iter().enumerate().take(dim) {
                 for &(c, v) in row {
-                    self.row[c] += v;
+                    rows[r * n + c] += v;
                 }
-                lu.solve(&mut self.row);
-                let at = self.at(t.joint, slot, r);
-                self.sensitivity[at..at + n].copy_from_slice(self.row.as_slice());
             }
+            lu.solve_many(rows);
         }
         self.sensitive[slot] = true;
     }
@@ -169,15 +169,11 @@ impl LoadHistory {
 
     /// Lagrange weights at `time` of the `count` newest samples (a polynomial through them).
     fn weights(&self, count: usize, time: f64) -> [f64; HISTORY] {
-        let mut w = [1.0; HISTORY];
-        for (i, w) in w.iter_mut().enumerate().take(count) {
-            let ti = self.time[self.slot(i)];
-            for j in (0..count).filter(|&j| j != i) {
-                let tj = self.time[self.slot(j)];
-                *w *= (time - tj) / (ti - tj);
-            }
+        let mut slots = [0; HISTORY];
+        for (age, s) in slots.iter_mut().enumerate() {
+            *s = self.slot(age);
         }
-        w
+        weights_at(&self.time, &slots, count, time)
     }
 
     /// λ ← φ_q⁻ᵀ(b + Σ dₖ f̂ₖ) with `lu` (the LU of φ_q the kinematics left): with `warm`, Newton's
@@ -258,10 +254,15 @@ impl LoadHistory {
     /// Solves the predicted equations of this sample for the friction magnitudes into
     /// `self.predicted.magnitude` (see [`Predicted`]).
     fn predict_magnitudes(&mut self, terms: &[FrictionTerm], time: f64, b: &DVector<f64>) {
-        let n = self.n;
-        let full = self.weights(self.len, time);
-        let mut predicted = std::mem::replace(&mut self.predicted, Predicted::new(0, 0));
-        let p = &mut predicted;
+        let (n, len) = (self.n, self.len);
+        let full = self.weights(len, time);
+        let mut slots = [0; HISTORY];
+        for (age, s) in slots.iter_mut().enumerate() {
+            *s = self.slot(age);
+        }
+        // The ring's fields are read while the scratch is written (disjoint borrows).
+        let (load, sensitivity) = (&self.load, &self.sensitivity);
+        let p = &mut self.predicted;
         let nt = terms.len();
         p.magnitude.clear();
         p.magnitude.resize(nt, 0.0);
@@ -271,31 +272,38 @@ impl LoadHistory {
         p.coupling.resize(nt * MAX_LOAD * nt, 0.0);
         p.base.clear();
         p.base.resize(nt, [0.0; MAX_LOAD]);
+        let b = b.as_slice();
         for (k, t) in terms.iter().enumerate() {
-            let count = self.count(t.joint);
+            let recorded = &load[t.joint];
+            let count = (0..len)
+                .take_while(|&age| recorded[slots[age]].is_some())
+                .count();
             p.active.push(count > 0);
             if count == 0 {
                 continue;
             }
-            let w = if count == self.len {
+            let w = if count == len {
                 full
             } else {
-                self.weights(count, time)
+                weights_at(&self.time, &slots, count, time)
             };
-            // Ĝₖ = Σᵢ wᵢGₖ,ᵢ over the samples, and f̂ₖ extrapolated: the first guess.
-            let dim = t.law.load_dim();
-            let len = dim * n;
-            let rows = &mut p.rows[..len];
-            for (i, &wi) in w.iter().enumerate().take(count) {
-                let slot = self.slot(i);
-                let at = self.at(t.joint, slot, 0);
-                axpy_or_set(wi, &self.sensitivity[at..at + len], rows, i == 0);
-                p.magnitude[k] += wi * self.load[t.joint][slot].map_or(0.0, |(_, f)| f);
+            // f̂ₖ extrapolated: the first guess.
+            for (&wi, &slot) in w.iter().zip(&slots).take(count) {
+                p.magnitude[k] += wi * recorded[slot].map_or(0.0, |(_, f)| f);
             }
-            // ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ: the base and the coupling coefficients.
+            // Ĝₖ = Σᵢ wᵢGₖ,ᵢ over the samples and ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ: the base and the
+            // coupling coefficients, row by row.
+            let dim = t.law.load_dim();
+            let mut from: [&[f64]; HISTORY] = [&[]; HISTORY];
+            for (f, &slot) in from.iter_mut().zip(&slots).take(count) {
+                let at = ((t.joint * HISTORY + slot) * MAX_LOAD) * n;
+                *f = &sensitivity[at..at + dim * n];
+            }
+            let rows = &mut p.rows[..dim * n];
+            combine(&w, &from, count, rows);
             for r in 0..dim {
                 let g = &rows[r * n..(r + 1) * n];
-                p.base[k][r] = dot(g, b.as_slice());
+                p.base[k][r] = dot(g, b);
                 let coupling = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
                 for (c, s) in coupling.iter_mut().zip(terms) {
                     let mut sum = 0.0;
@@ -307,7 +315,60 @@ impl LoadHistory {
             }
         }
         p.solve(terms);
-        self.predicted = predicted;
+    }
+}
+
+/// Lagrange weights at `at` of the `count` newest samples, whose slots by age are `slots` (a
+/// polynomial through them).
+fn weights_at(
+    time: &[f64; HISTORY],
+    slots: &[usize; HISTORY],
+    count: usize,
+    at: f64,
+) -> [f64; HISTORY] {
+    // The times by age first: the products below then index a plain array.
+    let mut t = [0.0; HISTORY];
+    for (t, &s) in t.iter_mut().zip(slots) {
+        *t = time[s];
+    }
+    let count = count.min(HISTORY);
+    let mut w = [1.0; HISTORY];
+    for i in 0..count {
+        for j in 0..count {
+            if j != i {
+                w[i] *= (at - t[j]) / (t[i] - t[j]);
+            }
+        }
+    }
+    w
+}
+
+/// g ← Σᵢ wᵢ·from[i] over the first `count` samples, in one pass (a sample's rows of a term are
+/// contiguous, so this is a few element-wise multiply-adds the compiler vectorises), with the sums
+/// in the order of one axpy a sample: ((w₀s₀ + w₁s₁) + w₂s₂) + w₃s₃.
+fn combine(w: &[f64; HISTORY], from: &[&[f64]; HISTORY], count: usize, g: &mut [f64]) {
+    let n = g.len();
+    let s0 = &from[0][..n];
+    if count == HISTORY {
+        let (s1, s2, s3) = (&from[1][..n], &from[2][..n], &from[3][..n]);
+        for x in 0..n {
+            g[x] = w[0] * s0[x] + w[1] * s1[x] + w[2] * s2[x] + w[3] * s3[x];
+        }
+        return;
+    }
+    for x in 0..n {
+        g[x] = w[0] * s0[x];
+    }
+    for (&wi, si) in w.iter().zip(from).take(count).skip(1) {
+        axpy(wi, &si[..n], g);
+    }
+}
+
+/// y ← y + a·x (a plain loop: the compiler keeps it free of bounds checks).
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    let x = &x[..y.len()];
+    for i in 0..y.len() {
+        y[i] += a * x[i];
     }
 }
 
@@ -427,10 +488,13 @@ impl Predicted {
             }
             // ∂F/∂f = I − ∇hₖ(ŷₖ)·Ĝₖdⱼ, column-major.
             let small = nt <= SMALL;
-            let m = if small { SMALL } else { self.lu.dim() };
-            let mut fixed = nalgebra::SMatrix::<f64, SMALL, SMALL>::identity();
+            let m = if small { nt } else { self.lu.dim() };
+            let mut fixed = [0.0; SMALL * SMALL];
             let a = if small {
-                fixed.as_mut_slice()
+                for k in 0..nt {
+                    fixed[k * nt + k] = 1.0;
+                }
+                &mut fixed[..nt * nt]
             } else {
                 let a = self.lu.matrix_mut();
                 a.fill_with_identity();
@@ -448,12 +512,9 @@ impl Predicted {
                 }
             }
             if small {
-                let mut rhs = nalgebra::SVector::<f64, SMALL>::zeros();
-                rhs.as_mut_slice()[..nt].copy_from_slice(&self.step.as_slice()[..nt]);
-                if !fixed.lu().solve_mut(&mut rhs) {
+                if !solve_small(&mut fixed[..nt * nt], &mut self.step.as_mut_slice()[..nt]) {
                     break;
                 }
-                self.step.as_mut_slice()[..nt].copy_from_slice(&rhs.as_slice()[..nt]);
             } else {
                 if !self.lu.factor_in_place() {
                     break;
@@ -476,11 +537,130 @@ impl Predicted {
     }
 }
 
+/// Solves A x = `x` in place, A (column-major, `x.len()` square, overwritten by its factors) by
+/// Gaussian elimination with partial pivoting in the order of operations of nalgebra's `LU` and
+/// `solve_mut` (the first largest |pivot|, multipliers times the pivot's inverse, column-wise
+/// updates), so that the predicted magnitudes are those of the nalgebra 4 × 4 it replaces,
+/// without its identity padding, permutation sequence and generic loops (about 0.6k instructions
+/// a step on the slider-crank). False where U has a zero pivot (singular).
+fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
+    debug_assert!(x.len() <= SMALL && a.len() == x.len() * x.len());
+    // Compiled for each size: constant loop bounds, unrolled, free of bounds checks.
+    match x.len() {
+        1 => solve_fixed::<1>(a, x),
+        2 => solve_fixed::<2>(a, x),
+        3 => solve_fixed::<3>(a, x),
+        4 => solve_fixed::<4>(a, x),
+        _ => false,
+    }
+}
+
+/// [`solve_small`] for M unknowns.
+#[inline(always)]
+fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> bool {
+    let m = M;
+    let (a, x) = (&mut a[..M * M], &mut x[..M]);
+    let mut swap = [0; SMALL];
+    for i in 0..m {
+        swap[i] = i;
+        let (mut piv, mut best) = (i, a[i * m + i].abs());
+        for r in i + 1..m {
+            let v = a[i * m + r].abs();
+            if v > best {
+                piv = r;
+                best = v;
+            }
+        }
+        let diag = a[i * m + piv];
+        if diag == 0.0 {
+            // A zero column below the diagonal: left as it is; the solve below refuses it.
+            continue;
+        }
+        if piv != i {
+            swap[i] = piv;
+            for c in 0..m {
+                a.swap(c * m + i, c * m + piv);
+            }
+        }
+        let inv = 1.0 / diag;
+        for r in i + 1..m {
+            a[i * m + r] *= inv;
+        }
+        for c in i + 1..m {
+            let p = a[c * m + i];
+            for r in i + 1..m {
+                a[c * m + r] -= p * a[i * m + r];
+            }
+        }
+    }
+    for (i, &p) in swap[..m].iter().enumerate() {
+        x.swap(i, p);
+    }
+    for i in 0..m {
+        let xi = x[i];
+        for r in i + 1..m {
+            x[r] -= xi * a[i * m + r];
+        }
+    }
+    for i in (0..m).rev() {
+        let diag = a[i * m + i];
+        if diag == 0.0 {
+            return false;
+        }
+        let xi = x[i] / diag;
+        x[i] = xi;
+        for r in 0..i {
+            x[r] -= xi * a[i * m + r];
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::constraints::{FrictionGeometry, Jacobian};
     use crate::friction::LoadLaw;
+
+    /// The small solve gives nalgebra's LU solution bit for bit (it replaces it in the predicted
+    /// equations), with and without pivoting, and refuses a singular matrix.
+    #[test]
+    fn small_solve_matches_nalgebra_bit_for_bit() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for m in 1..=SMALL {
+            for trial in 0..20 {
+                // Diagonally dominant (no pivoting) on even trials, arbitrary on odd ones.
+                let dominant = if trial % 2 == 0 { 4.0 } else { 0.0 };
+                let a = nalgebra::DMatrix::from_fn(m, m, |i, j| {
+                    next() * 10f64.powi((i + j) as i32 % 3 - 1)
+                        + if i == j { dominant } else { 0.0 }
+                });
+                let x = nalgebra::DVector::from_fn(m, |_, _| next());
+                let mut padded = nalgebra::SMatrix::<f64, SMALL, SMALL>::identity();
+                padded.view_mut((0, 0), (m, m)).copy_from(&a);
+                let mut expected = nalgebra::SVector::<f64, SMALL>::zeros();
+                expected.rows_mut(0, m).copy_from(&x);
+                assert!(padded.lu().solve_mut(&mut expected));
+                let (mut factors, mut got) = (a.as_slice().to_vec(), x.as_slice().to_vec());
+                assert!(solve_small(&mut factors, &mut got));
+                assert_eq!(
+                    &got[..],
+                    &expected.as_slice()[..m],
+                    "m = {m}, trial {trial}"
+                );
+                let back = &a * nalgebra::DVector::from_column_slice(&got);
+                assert!((back - &x).amax() < 1e-8, "m = {m}, trial {trial}");
+            }
+        }
+        let mut singular = [1.0, 2.0, 2.0, 4.0];
+        assert!(!solve_small(&mut singular, &mut [1.0, 1.0]));
+    }
 
     /// A journal (y = (F₁, F₂), f = r‖y‖) on 3 unknowns with a fixed φ_q (so the sensitivities
     /// extrapolate exactly): samples whose b jumps about (the load turns by a non-polynomial
@@ -529,7 +709,7 @@ mod tests {
             let mut history = LoadHistory::new(1, n);
             for i in 0..HISTORY {
                 let (lambda, _) = sample(i as f64);
-                history.record(terms, &[], i as f64, &lambda, Some(lu));
+                history.record(terms, &[], i as f64, &lambda, None, Some(lu));
             }
             let t = HISTORY as f64;
             let (_, b) = sample(t);

@@ -107,6 +107,24 @@ impl Lu {
         );
     }
 
+    /// Solves A xᵢ = bᵢ in place for several right-hand sides stored one after another in `b`
+    /// (n entries each): the same arithmetic as [`Self::solve`] on each, so the same results, with
+    /// one size dispatch for all (the warm start solves a load row per friction load component).
+    pub fn solve_many(&mut self, b: &mut [f64]) {
+        let n = self.dim();
+        if n == 0 {
+            return;
+        }
+        assert_eq!(b.len() % n, 0, "whole right-hand sides of {n} entries");
+        let (a, perm, rs, cs) = (
+            self.lu.as_slice(),
+            &self.perm,
+            &self.row_scale,
+            &self.col_scale,
+        );
+        with_size!(n, solve_many_kernel(a, perm, rs, cs, &mut self.tmp, b));
+    }
+
     /// Solves Aᵀ x = b in place.
     pub fn solve_transpose(&mut self, b: &mut DVector<f64>) {
         let n = self.dim();
@@ -244,6 +262,22 @@ fn solve_kernel(
     }
 }
 
+/// [`solve_kernel`] on each n-entry chunk of `b`.
+#[inline(always)]
+fn solve_many_kernel(
+    n: usize,
+    a: &[f64],
+    perm: &[usize],
+    rs: &[f64],
+    cs: &[f64],
+    tmp: &mut [f64],
+    b: &mut [f64],
+) {
+    for x in b.chunks_exact_mut(n) {
+        solve_kernel(n, a, perm, rs, cs, tmp, x);
+    }
+}
+
 /// b ← A⁻ᵀb with the factors of [`factor_kernel`]: Aᵀ = C⁻¹ Uᵀ Lᵀ P R⁻¹, so Uᵀ w = C b,
 /// Lᵀ z = w, x = R Pᵀ z. Row i of Uᵀ (of Lᵀ) is column i of U (of L): contiguous dot products.
 #[inline(always)]
@@ -335,6 +369,27 @@ mod tests {
             lu.solve_transpose(&mut bt);
             assert!((b - &x).amax() < 1e-9, "n = {n}");
             assert!((bt - &x).amax() < 1e-9, "n = {n}");
+        }
+    }
+
+    #[test]
+    fn several_right_hand_sides_solve_as_one_at_a_time() {
+        let a = sample();
+        let mut lu = Lu::new(4);
+        assert!(lu.factor(&a));
+        let many: Vec<f64> = (0..12)
+            .map(|i| (i as f64 * 0.7).sin() * 10f64.powi(i % 3))
+            .collect();
+        let mut together = many.clone();
+        lu.solve_many(&mut together);
+        for (k, x) in together.chunks(4).enumerate() {
+            let mut one = DVector::from_column_slice(&many[4 * k..4 * k + 4]);
+            lu.solve(&mut one);
+            // Bit for bit: the same kernel on each.
+            assert_eq!(x, one.as_slice(), "right-hand side {k}");
+            let back = &a * DVector::from_column_slice(x);
+            let b = DVector::from_column_slice(&many[4 * k..4 * k + 4]);
+            assert!((back - b).amax() < 1e-9, "right-hand side {k}");
         }
     }
 
