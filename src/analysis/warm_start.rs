@@ -253,6 +253,7 @@ impl LoadHistory {
 
     /// Solves the predicted equations of this sample for the friction magnitudes into
     /// `self.predicted.magnitude` (see [`Predicted`]).
+    #[inline(never)]
     fn predict_magnitudes(&mut self, terms: &[FrictionTerm], time: f64, b: &DVector<f64>) {
         let (n, len) = (self.n, self.len);
         let full = self.weights(len, time);
@@ -435,60 +436,86 @@ impl Predicted {
         }
     }
 
-    /// Term k's predicted loads at the magnitudes `self.magnitude`.
-    fn loads(&self, k: usize, nt: usize, dim: usize) -> [f64; MAX_LOAD] {
-        let mut y = self.base[k];
-        for (r, y) in y[..dim].iter_mut().enumerate() {
-            let at = (k * MAX_LOAD + r) * nt;
-            for (c, f) in self.coupling[at..at + nt].iter().zip(&self.magnitude) {
-                *y += c * f;
-            }
+    /// Solves from the extrapolated magnitudes in `self.magnitude`, or keeps the single pass.
+    #[inline(never)]
+    fn solve(&mut self, terms: &[FrictionTerm]) {
+        // Compiled for each small number of terms (constant loop bounds: unrolled, free of bounds
+        // checks; about half the instructions of the size-generic loops), generic beyond.
+        match terms.len() {
+            1 => self.solve_sized::<1>(terms),
+            2 => self.solve_sized::<2>(terms),
+            3 => self.solve_sized::<3>(terms),
+            4 => self.solve_sized::<4>(terms),
+            _ => self.solve_sized::<0>(terms),
         }
-        y
     }
 
-    /// Solves from the extrapolated magnitudes in `self.magnitude`, or keeps the single pass.
-    fn solve(&mut self, terms: &[FrictionTerm]) {
-        let nt = terms.len();
+    /// [`Self::solve`] for NT terms (0: any number).
+    #[inline(always)]
+    fn solve_sized<const NT: usize>(&mut self, terms: &[FrictionTerm]) {
+        let nt = if NT > 0 { NT } else { terms.len() };
+        let terms = &terms[..nt];
         debug_assert!(nt <= self.lu.dim(), "at most one term a joint");
-        for step in 0..=PREDICTION_STEPS {
+        let Self {
+            base,
+            coupling,
+            active,
+            magnitude,
+            first,
+            load,
+            lu,
+            step,
+            ..
+        } = self;
+        let (active, magnitude) = (&active[..nt], &mut magnitude[..nt]);
+        let (base, load) = (&base[..nt], &mut load[..nt]);
+        let coupling = &coupling[..nt * MAX_LOAD * nt];
+        for iteration in 0..=PREDICTION_STEPS {
             // F(f) into `step`, with each term's predicted loads kept for the matrix. Each term is
             // measured against its own magnitude: moments and forces mix in F, and a common scale
             // would make the stop depend on the length unit.
             let (mut converged, mut finite) = (true, true);
-            self.step.as_mut_slice().fill(0.0);
+            let f = &mut step.as_mut_slice()[..];
+            f.fill(0.0);
             for (k, t) in terms.iter().enumerate() {
-                if !self.active[k] {
+                if !active[k] {
                     continue;
                 }
+                // ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ.
                 let dim = t.law.load_dim();
-                let y = self.loads(k, nt, dim);
-                let h = t.law.value(&y[..dim]) + t.constant;
-                if step == 0 {
-                    // The single pass: h at the extrapolated magnitudes' loads.
-                    self.first.push(h);
+                let mut y = base[k];
+                for (r, y) in y[..dim].iter_mut().enumerate() {
+                    let c = &coupling[(k * MAX_LOAD + r) * nt..][..nt];
+                    for j in 0..nt {
+                        *y += c[j] * magnitude[j];
+                    }
                 }
-                self.load[k] = y;
-                self.step[k] = self.magnitude[k] - h;
+                let h = t.law.value(&y[..dim]) + t.constant;
+                if iteration == 0 {
+                    // The single pass: h at the extrapolated magnitudes' loads.
+                    first.push(h);
+                }
+                load[k] = y;
+                f[k] = magnitude[k] - h;
                 if !h.is_finite() {
                     finite = false;
                     break;
                 }
-                converged &= self.step[k].abs() <= PREDICTION_TOL * h.abs();
+                converged &= f[k].abs() <= PREDICTION_TOL * h.abs();
             }
-            if !finite || step == PREDICTION_STEPS {
+            if !finite || iteration == PREDICTION_STEPS {
                 break;
             }
             if converged {
                 // f ← h(ŷ(f)): one pass more (at the first step, the single pass).
-                for (f, d) in self.magnitude.iter_mut().zip(self.step.as_slice()) {
-                    *f -= d;
+                for k in 0..nt {
+                    magnitude[k] -= f[k];
                 }
                 return;
             }
             // ∂F/∂f = I − ∇hₖ(ŷₖ)·Ĝₖdⱼ, column-major.
             let small = nt <= SMALL;
-            let m = if small { nt } else { self.lu.dim() };
+            let m = if small { nt } else { lu.dim() };
             let mut fixed = [0.0; SMALL * SMALL];
             let a = if small {
                 for k in 0..nt {
@@ -496,33 +523,37 @@ impl Predicted {
                 }
                 &mut fixed[..nt * nt]
             } else {
-                let a = self.lu.matrix_mut();
+                let a = lu.matrix_mut();
                 a.fill_with_identity();
                 a.as_mut_slice()
             };
             let mut grad = [0.0; MAX_LOAD];
-            for (k, t) in terms.iter().enumerate().filter(|&(k, _)| self.active[k]) {
+            for (k, t) in terms.iter().enumerate() {
+                if !active[k] {
+                    continue;
+                }
                 let dim = t.law.load_dim();
-                t.law.gradient(&self.load[k][..dim], &mut grad);
+                t.law.gradient(&load[k][..dim], &mut grad);
                 for (r, g) in grad[..dim].iter().enumerate() {
-                    let at = (k * MAX_LOAD + r) * nt;
-                    for (j, c) in self.coupling[at..at + nt].iter().enumerate() {
-                        a[j * m + k] -= g * c;
+                    let c = &coupling[(k * MAX_LOAD + r) * nt..][..nt];
+                    for j in 0..nt {
+                        a[j * m + k] -= g * c[j];
                     }
                 }
             }
             if small {
-                if !solve_small(&mut fixed[..nt * nt], &mut self.step.as_mut_slice()[..nt]) {
+                if !solve_small(&mut fixed[..nt * nt], &mut f[..nt]) {
                     break;
                 }
             } else {
-                if !self.lu.factor_in_place() {
+                if !lu.factor_in_place() {
                     break;
                 }
-                self.lu.solve(&mut self.step);
+                lu.solve(step);
             }
-            for (f, d) in self.magnitude.iter_mut().zip(self.step.as_slice()) {
-                *f -= d;
+            let f = step.as_slice();
+            for k in 0..nt {
+                magnitude[k] -= f[k];
             }
         }
         // Not converged: the single pass (the frictionless start where even it is not finite).
@@ -543,6 +574,7 @@ impl Predicted {
 /// updates), so that the predicted magnitudes are those of the nalgebra 4 × 4 it replaces,
 /// without its identity padding, permutation sequence and generic loops (about 0.6k instructions
 /// a step on the slider-crank). False where U has a zero pivot (singular).
+#[inline(always)]
 fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
     debug_assert!(x.len() <= SMALL && a.len() == x.len() * x.len());
     // Compiled for each size: constant loop bounds, unrolled, free of bounds checks.
@@ -555,62 +587,72 @@ fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
     }
 }
 
-/// [`solve_small`] for M unknowns.
+/// [`solve_small`] for M unknowns. The loops run over all of 0..M with the triangle's bounds as
+/// conditions, so that they unroll completely (the conditions fold away).
 #[inline(always)]
 fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> bool {
-    let m = M;
     let (a, x) = (&mut a[..M * M], &mut x[..M]);
     let mut swap = [0; SMALL];
-    for i in 0..m {
+    for i in 0..M {
         swap[i] = i;
-        let (mut piv, mut best) = (i, a[i * m + i].abs());
-        for r in i + 1..m {
-            let v = a[i * m + r].abs();
-            if v > best {
-                piv = r;
-                best = v;
+        let (mut piv, mut best) = (i, a[i * M + i].abs());
+        for r in 0..M {
+            if r > i {
+                let v = a[i * M + r].abs();
+                if v > best {
+                    piv = r;
+                    best = v;
+                }
             }
         }
-        let diag = a[i * m + piv];
+        let diag = a[i * M + piv];
         if diag == 0.0 {
             // A zero column below the diagonal: left as it is; the solve below refuses it.
             continue;
         }
         if piv != i {
             swap[i] = piv;
-            for c in 0..m {
-                a.swap(c * m + i, c * m + piv);
+            for c in 0..M {
+                a.swap(c * M + i, c * M + piv);
             }
         }
         let inv = 1.0 / diag;
-        for r in i + 1..m {
-            a[i * m + r] *= inv;
+        for r in 0..M {
+            if r > i {
+                a[i * M + r] *= inv;
+            }
         }
-        for c in i + 1..m {
-            let p = a[c * m + i];
-            for r in i + 1..m {
-                a[c * m + r] -= p * a[i * m + r];
+        for c in 0..M {
+            if c > i {
+                let p = a[c * M + i];
+                for r in 0..M {
+                    if r > i {
+                        a[c * M + r] -= p * a[i * M + r];
+                    }
+                }
             }
         }
     }
-    for (i, &p) in swap[..m].iter().enumerate() {
+    for (i, &p) in swap[..M].iter().enumerate() {
         x.swap(i, p);
     }
-    for i in 0..m {
+    for i in 0..M {
         let xi = x[i];
-        for r in i + 1..m {
-            x[r] -= xi * a[i * m + r];
+        for r in 0..M {
+            if r > i {
+                x[r] -= xi * a[i * M + r];
+            }
         }
     }
-    for i in (0..m).rev() {
-        let diag = a[i * m + i];
+    for i in (0..M).rev() {
+        let diag = a[i * M + i];
         if diag == 0.0 {
             return false;
         }
         let xi = x[i] / diag;
         x[i] = xi;
         for r in 0..i {
-            x[r] -= xi * a[i * m + r];
+            x[r] -= xi * a[i * M + r];
         }
     }
     true
