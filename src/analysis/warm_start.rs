@@ -276,7 +276,7 @@ impl LoadHistory {
         let b = b.as_slice();
         for (k, t) in terms.iter().enumerate() {
             let recorded = &load[t.joint];
-            let count = (0..len)
+            let count = (0..len.min(HISTORY))
                 .take_while(|&age| recorded[slots[age]].is_some())
                 .count();
             p.active.push(count > 0);
@@ -289,16 +289,18 @@ impl LoadHistory {
                 weights_at(&self.time, &slots, count, time)
             };
             // f̂ₖ extrapolated: the first guess.
-            for (&wi, &slot) in w.iter().zip(&slots).take(count) {
-                p.magnitude[k] += wi * recorded[slot].map_or(0.0, |(_, f)| f);
+            let mut guess = 0.0;
+            for i in 0..count {
+                guess += w[i] * recorded[slots[i]].map_or(0.0, |(_, f)| f);
             }
+            p.magnitude[k] = guess;
             // Ĝₖ = Σᵢ wᵢGₖ,ᵢ over the samples and ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ: the base and the
-            // coupling coefficients, row by row.
-            let dim = t.law.load_dim();
+            // coupling coefficients, row by row. (Bounds the compiler can see: fewer checks.)
+            let dim = t.law.load_dim().min(MAX_LOAD);
             let mut from: [&[f64]; HISTORY] = [&[]; HISTORY];
-            for (f, &slot) in from.iter_mut().zip(&slots).take(count) {
-                let at = ((t.joint * HISTORY + slot) * MAX_LOAD) * n;
-                *f = &sensitivity[at..at + dim * n];
+            for i in 0..count {
+                let at = ((t.joint * HISTORY + slots[i]) * MAX_LOAD) * n;
+                from[i] = &sensitivity[at..at + dim * n];
             }
             let rows = &mut p.rows[..dim * n];
             combine(&w, &from, count, rows);
@@ -306,12 +308,12 @@ impl LoadHistory {
                 let g = &rows[r * n..(r + 1) * n];
                 p.base[k][r] = dot(g, b);
                 let coupling = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
-                for (c, s) in coupling.iter_mut().zip(terms) {
+                for j in 0..nt {
                     let mut sum = 0.0;
-                    for &(i, d) in &s.geometry.dir {
+                    for &(i, d) in &terms[j].geometry.dir {
                         sum += g[i] * d;
                     }
-                    *c = sum;
+                    coupling[j] = sum;
                 }
             }
         }
@@ -481,21 +483,23 @@ impl Predicted {
                 if !active[k] {
                     continue;
                 }
-                // ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ.
-                let dim = t.law.load_dim();
-                let mut y = base[k];
-                for (r, y) in y[..dim].iter_mut().enumerate() {
+                // ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ, kept for the matrix.
+                let dim = t.law.load_dim().min(MAX_LOAD);
+                let y = &mut load[k];
+                *y = base[k];
+                for r in 0..dim {
                     let c = &coupling[(k * MAX_LOAD + r) * nt..][..nt];
+                    let mut sum = y[r];
                     for j in 0..nt {
-                        *y += c[j] * magnitude[j];
+                        sum += c[j] * magnitude[j];
                     }
+                    y[r] = sum;
                 }
                 let h = t.law.value(&y[..dim]) + t.constant;
                 if iteration == 0 {
                     // The single pass: h at the extrapolated magnitudes' loads.
                     first.push(h);
                 }
-                load[k] = y;
                 f[k] = magnitude[k] - h;
                 if !h.is_finite() {
                     finite = false;
@@ -532,10 +536,10 @@ impl Predicted {
                 if !active[k] {
                     continue;
                 }
-                let dim = t.law.load_dim();
+                let dim = t.law.load_dim().min(MAX_LOAD);
                 t.law.gradient(&load[k][..dim], &mut grad);
-                for (r, g) in grad[..dim].iter().enumerate() {
-                    let c = &coupling[(k * MAX_LOAD + r) * nt..][..nt];
+                for r in 0..dim {
+                    let (g, c) = (grad[r], &coupling[(k * MAX_LOAD + r) * nt..][..nt]);
                     for j in 0..nt {
                         a[j * m + k] -= g * c[j];
                     }
