@@ -442,7 +442,8 @@ impl Predicted {
     #[inline(never)]
     fn solve(&mut self, terms: &[FrictionTerm]) {
         // Compiled for each small number of terms (constant loop bounds: unrolled, free of bounds
-        // checks; about half the instructions of the size-generic loops), generic beyond.
+        // checks), generic beyond. Callgrind, targets' slider-crank (4 terms, 1.3 Newton steps a
+        // sample): 4.8k instructions a sample with size-generic loops, 2.5k so.
         match terms.len() {
             1 => self.solve_sized::<1>(terms),
             2 => self.solve_sized::<2>(terms),
@@ -576,8 +577,9 @@ impl Predicted {
 /// Gaussian elimination with partial pivoting in the order of operations of nalgebra's `LU` and
 /// `solve_mut` (the first largest |pivot|, multipliers times the pivot's inverse, column-wise
 /// updates), so that the predicted magnitudes are those of the nalgebra 4 × 4 it replaces,
-/// without its identity padding, permutation sequence and generic loops (about 0.6k instructions
-/// a step on the slider-crank). False where U has a zero pivot (singular).
+/// without its identity padding, permutation sequence and generic loops (which took about 0.6k
+/// instructions a Newton step on the slider-crank, this about 0.2k). False where U has a zero
+/// pivot (singular).
 #[inline(always)]
 fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
     debug_assert!(x.len() <= SMALL && a.len() == x.len() * x.len());
