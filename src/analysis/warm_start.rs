@@ -771,4 +771,73 @@ mod tests {
         let plain = predict(0, &mut lu);
         assert!((plain - exact).abs() > 0.1 * exact, "{plain} vs {exact}");
     }
+
+    /// As above with six journals on twelve unknowns, every friction moment feeding the other
+    /// joints' loads: more terms than the fixed-size Newton of the predicted equations takes, so
+    /// the general one (the dense `Lu`) solves them. With exact sensitivities the only error left
+    /// is the stop (|fₖ − hₖ| ≤ 1e-6·|hₖ|, reached by Newton's quadratic steps, then one more
+    /// pass): far below 1e-10 here (2e-12), where one pass is 1.5 % off.
+    #[test]
+    fn the_predicted_equations_of_many_terms_are_solved_exactly() {
+        let (n, joints, arm) = (12, 6, 0.05);
+        let terms: Vec<FrictionTerm> = (0..joints)
+            .map(|k| FrictionTerm {
+                joint: k,
+                geometry: FrictionGeometry {
+                    dir: vec![((2 * k + 3) % n, 1.0), ((2 * k + 6) % n, -0.4)],
+                    load: vec![vec![(2 * k, 1.0)], vec![(2 * k + 1, 1.0)]],
+                },
+                law: LoadLaw::Journal { arm },
+                constant: 0.0,
+            })
+            .collect();
+        let mut jac = Jacobian::new(n);
+        for r in 0..n {
+            for c in 0..n {
+                let v = if r == c {
+                    3.0
+                } else {
+                    0.3 * (((7 * r + 3 * c) % 11) as f64 / 11.0 - 0.5)
+                };
+                jac.push(c, v);
+            }
+            jac.end_row();
+        }
+        let mut lu = Factorization::for_size(n);
+        assert!(lu.factor_jacobian(&jac, false));
+        let size = |k: usize, t: f64| 10.0 + k as f64 + 3.0 * (2.3 * t + k as f64).sin();
+        // Sample t: each joint's load of `size` at a jumping angle, and the b that makes λ the
+        // solution: φ_qᵀλ = b + Σ dₖ r|yₖ|.
+        let sample = |t: f64| {
+            let mut lambda = DVector::zeros(n);
+            let mut b = DVector::zeros(n);
+            for (k, term) in terms.iter().enumerate() {
+                let angle = 7.0 * t * t + k as f64;
+                lambda[2 * k] = size(k, t) * angle.cos();
+                lambda[2 * k + 1] = size(k, t) * angle.sin();
+                for &(i, d) in &term.geometry.dir {
+                    b[i] -= d * arm * size(k, t);
+                }
+            }
+            jac.mul_transpose(1.0, lambda.as_slice(), 1.0, b.as_mut_slice());
+            (lambda, b)
+        };
+        let mut history = LoadHistory::new(joints, n);
+        for i in 0..HISTORY {
+            let (lambda, _) = sample(i as f64);
+            history.record(&terms, &[], i as f64, &lambda, None, Some(&mut lu));
+        }
+        let t = HISTORY as f64;
+        let (_, b) = sample(t);
+        let mut rhs = DVector::zeros(n);
+        history.add_predicted_friction(&terms, t, &b, &mut rhs);
+        let mut exact = DVector::zeros(n);
+        for (k, term) in terms.iter().enumerate() {
+            for &(i, d) in &term.geometry.dir {
+                exact[i] += d * arm * size(k, t);
+            }
+        }
+        let err = (&rhs - &exact).amax() / exact.amax();
+        assert!(err < 1e-10, "{rhs} vs {exact}: {err:e}");
+    }
 }
