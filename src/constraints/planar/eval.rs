@@ -152,6 +152,39 @@ impl PlanarModel {
 type SparseOut = Vec<(usize, f64)>;
 
 impl PlanarModel {
+    /// Hands every row once, in order, to `pin` (rows r and r + 1 of a point coincidence together,
+    /// sharing their bodies, points and products) or to `row` (row r alone), both writing into
+    /// `out`: by the plan, or one row at a time where the plan does not cover the rows (`by_plan`
+    /// false) or a planned pin is not one at these states. φ, φ_q and the bias walk the rows this
+    /// same way. (Two plain functions over an explicit `out`, rather than one closure over an enum
+    /// of the two cases: that costs 0.6k instructions a sample on the targets' slider-crank.)
+    #[inline(always)]
+    fn visit_rows<'s, T: ?Sized>(
+        &self,
+        by_plan: bool,
+        states: &'s [BodyState],
+        out: &mut T,
+        pin: impl Fn(&mut T, usize, &Pin<'s>),
+        row: impl Fn(&mut T, usize),
+    ) {
+        if !by_plan {
+            (0..self.rows.len()).for_each(|r| row(out, r));
+            return;
+        }
+        for block in &self.plan {
+            match *block {
+                RowBlock::Pin(r) => match Pin::of(&self.rows[r], states) {
+                    Some(p) => pin(out, r, &p),
+                    None => {
+                        row(out, r);
+                        row(out, r + 1);
+                    }
+                },
+                RowBlock::Single(r) => row(out, r),
+            }
+        }
+    }
+
     /// φ of one row.
     #[inline(always)]
     fn row_value(eq: &Row, states: &[BodyState]) -> f64 {
@@ -259,76 +292,36 @@ impl Model for PlanarModel {
             states.extend((0..self.bodies.len()).map(|b| BodyState::of(Some(b), q, v)));
         }
         let by_plan = RowBlock::rows(&self.plan) == self.rows.len();
+        let rows = &self.rows;
         if parts.phi {
-            let phi = out.phi.as_mut_slice();
-            if by_plan {
-                for block in &self.plan {
-                    match *block {
-                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
-                            Some(pin) => phi[r..r + 2].copy_from_slice(&pin.values()),
-                            None => {
-                                for (phi, eq) in phi[r..r + 2].iter_mut().zip(&self.rows[r..]) {
-                                    *phi = Self::row_value(eq, &states);
-                                }
-                            }
-                        },
-                        RowBlock::Single(r) => phi[r] = Self::row_value(&self.rows[r], &states),
-                    }
-                }
-            } else {
-                for (phi, eq) in phi.iter_mut().zip(&self.rows) {
-                    *phi = Self::row_value(eq, &states);
-                }
-            }
+            self.visit_rows(
+                by_plan,
+                &states,
+                out.phi.as_mut_slice(),
+                |phi, r, pin| phi[r..r + 2].copy_from_slice(&pin.values()),
+                |phi, r| phi[r] = Self::row_value(&rows[r], &states),
+            );
         }
         if parts.jacobian {
             self.jacobian_pattern(&mut out.jac);
-            let mut at = 0;
-            let val = &mut out.jac.val;
-            if by_plan {
-                for block in &self.plan {
-                    match *block {
-                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
-                            Some(pin) => pin.jacobian_into(val, &mut at),
-                            None => {
-                                for eq in &self.rows[r..r + 2] {
-                                    eq.jacobian_into(&states, 1.0, val, &mut at);
-                                }
-                            }
-                        },
-                        RowBlock::Single(r) => {
-                            self.rows[r].jacobian_into(&states, 1.0, val, &mut at)
-                        }
-                    }
-                }
-            } else {
-                for eq in &self.rows {
-                    eq.jacobian_into(&states, 1.0, val, &mut at);
-                }
-            }
-            assert_eq!(at, out.jac.val.len(), "the rows' pattern");
+            let mut val = (out.jac.val.as_mut_slice(), 0);
+            self.visit_rows(
+                by_plan,
+                &states,
+                &mut val,
+                |(val, at), _, pin| pin.jacobian_into(val, at),
+                |(val, at), r| rows[r].jacobian_into(&states, 1.0, val, at),
+            );
+            assert_eq!(val.1, out.jac.val.len(), "the rows' pattern");
         }
         if parts.bias {
-            let bias = out.bias.as_mut_slice();
-            if by_plan {
-                for block in &self.plan {
-                    match *block {
-                        RowBlock::Pin(r) => match Pin::of(&self.rows[r], &states) {
-                            Some(pin) => bias[r..r + 2].copy_from_slice(&pin.biases()),
-                            None => {
-                                for (bias, eq) in bias[r..r + 2].iter_mut().zip(&self.rows[r..]) {
-                                    *bias = Self::row_bias(eq, &states);
-                                }
-                            }
-                        },
-                        RowBlock::Single(r) => bias[r] = Self::row_bias(&self.rows[r], &states),
-                    }
-                }
-            } else {
-                for (bias, eq) in bias.iter_mut().zip(&self.rows) {
-                    *bias = Self::row_bias(eq, &states);
-                }
-            }
+            self.visit_rows(
+                by_plan,
+                &states,
+                out.bias.as_mut_slice(),
+                |bias, r, pin| bias[r..r + 2].copy_from_slice(&pin.biases()),
+                |bias, r| bias[r] = Self::row_bias(&rows[r], &states),
+            );
         }
         out.bodies = states;
     }
