@@ -33,6 +33,9 @@ macro_rules! with_size {
     };
 }
 
+/// What a solve kernel reads (factors, row permutation, row and column scales) and its scratch.
+type KernelParts<'a> = (&'a [f64], &'a [usize], &'a [f64], &'a [f64], &'a mut [f64]);
+
 /// A dense LU factorisation P·A = L·U of an n × n matrix (equilibrated first), reusable across
 /// samples: the storage is allocated once by [`Lu::new`].
 #[derive(Debug, Clone)]
@@ -92,19 +95,23 @@ impl Lu {
         ratio.is_some()
     }
 
-    /// Solves A x = b in place.
-    pub fn solve(&mut self, b: &mut DVector<f64>) {
-        let n = self.dim();
-        let (a, perm, rs, cs) = (
+    /// The factors, the permutation, the scales and the scratch, borrowed apart for a kernel.
+    #[inline(always)]
+    fn parts(&mut self) -> KernelParts<'_> {
+        (
             self.lu.as_slice(),
             &self.perm,
             &self.row_scale,
             &self.col_scale,
-        );
-        with_size!(
-            n,
-            solve_kernel(a, perm, rs, cs, &mut self.tmp, b.as_mut_slice())
-        );
+            &mut self.tmp,
+        )
+    }
+
+    /// Solves A x = b in place.
+    pub fn solve(&mut self, b: &mut DVector<f64>) {
+        let n = self.dim();
+        let (a, perm, rs, cs, tmp) = self.parts();
+        with_size!(n, solve_kernel(a, perm, rs, cs, tmp, b.as_mut_slice()));
     }
 
     /// Solves A xᵢ = bᵢ in place for several right-hand sides stored one after another in `b`
@@ -116,27 +123,17 @@ impl Lu {
             return;
         }
         assert_eq!(b.len() % n, 0, "whole right-hand sides of {n} entries");
-        let (a, perm, rs, cs) = (
-            self.lu.as_slice(),
-            &self.perm,
-            &self.row_scale,
-            &self.col_scale,
-        );
-        with_size!(n, solve_many_kernel(a, perm, rs, cs, &mut self.tmp, b));
+        let (a, perm, rs, cs, tmp) = self.parts();
+        with_size!(n, solve_many_kernel(a, perm, rs, cs, tmp, b));
     }
 
     /// Solves Aᵀ x = b in place.
     pub fn solve_transpose(&mut self, b: &mut DVector<f64>) {
         let n = self.dim();
-        let (a, perm, rs, cs) = (
-            self.lu.as_slice(),
-            &self.perm,
-            &self.row_scale,
-            &self.col_scale,
-        );
+        let (a, perm, rs, cs, tmp) = self.parts();
         with_size!(
             n,
-            solve_transpose_kernel(a, perm, rs, cs, &mut self.tmp, b.as_mut_slice())
+            solve_transpose_kernel(a, perm, rs, cs, tmp, b.as_mut_slice())
         );
     }
 }
