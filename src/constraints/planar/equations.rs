@@ -56,6 +56,15 @@ pub enum Row {
     Constant(f64),
 }
 
+/// The unit vector of a coincidence row's axis: x for 0, y otherwise.
+fn axis_unit(axis: usize) -> Vector2<f64> {
+    if axis == 0 {
+        Vector2::x()
+    } else {
+        Vector2::y()
+    }
+}
+
 /// The state of body `b` among the per-body states of one evaluation (the ground for `None`).
 fn state(states: &[BodyState], b: BodyRef) -> &BodyState {
     match b {
@@ -165,11 +174,7 @@ impl Row {
         match *self {
             Row::Coincident { axis, i, si, j, sj } => {
                 let (bi, bj) = (state(states, i), state(states, j));
-                let e = if axis == 0 {
-                    Vector2::x()
-                } else {
-                    Vector2::y()
-                };
+                let e = axis_unit(axis);
                 put(j, e * c, c * e.dot(&bj.dpoint_dphi(sj)));
                 put(i, -e * c, -c * e.dot(&bi.dpoint_dphi(si)));
             }
@@ -205,11 +210,7 @@ impl Row {
         match *self {
             Row::Coincident { axis, i, si, j, sj } => {
                 let (bi, bj) = (state(states, i), state(states, j));
-                let e = if axis == 0 {
-                    Vector2::x()
-                } else {
-                    Vector2::y()
-                };
+                let e = axis_unit(axis);
                 *acc += c * e.dot(&(bj.point_accel_bias(sj) - bi.point_accel_bias(si)));
             }
             Row::Projection {
