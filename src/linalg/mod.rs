@@ -4,10 +4,12 @@
 //! tree ([`TreeLu`]).
 
 mod dense;
+mod small;
 mod sparse;
 mod tree;
 
 pub use dense::Lu;
+pub use small::{solve_small, SMALL_SOLVE_MAX};
 pub use sparse::SparseLu;
 pub use tree::TreeLu;
 
