@@ -213,7 +213,7 @@ impl<'s> Analysis<'s> {
             scene,
             kin: Kinematics::new(model),
             solver: solve::Workspace::new(model.nv()),
-            history: LoadHistory::new(scene.mechanism.joints.len(), model.nv()),
+            history: LoadHistory::new(scene.mechanism.joints.len()),
             last_solved: None,
             targets: DriveTargets::default(),
             moment_rows: (0..model.nv())
@@ -515,26 +515,38 @@ impl<'s> Analysis<'s> {
                 q: &red.q,
             }),
         };
-        // Newton's warm start (see `LoadHistory::start`); the other methods start inside `solve`.
+        // Newton's warm start: the friction magnitudes predicted from the previous samples (see
+        // `LoadHistory::predict`); the other methods start inside `solve`.
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
         let mut lambda = std::mem::replace(&mut self.scratch.lambda, DVector::zeros(0));
         // (Sized here: a failed sample leaves the buffer empty.)
         zeros(&mut lambda, problem.b.len());
-        self.history
-            .start(&problem, warm, time, &mut self.kin.lu, &mut lambda);
         // A fully driven tree takes its O(n) pass without iteration (`solve::tree`).
         let solution =
             match solve::tree::solve(&problem, &mut self.kin.lu, &mut self.solver, &mut lambda) {
                 Some(s) => Ok(s),
-                None => solve::solve(
-                    &problem,
-                    opts.method,
-                    opts.criterion,
-                    warm,
-                    &mut self.kin.lu,
-                    &mut self.solver,
-                    &mut lambda,
-                ),
+                None => {
+                    solve::prepare(&problem, opts.method, &mut self.kin.lu, &mut self.solver);
+                    let start = if warm {
+                        solve::Start::Magnitudes(self.history.predict(
+                            &problem.terms,
+                            &signs,
+                            time,
+                            self.solver.frictionless(),
+                        ))
+                    } else {
+                        solve::Start::Frictionless
+                    };
+                    solve::solve_prepared(
+                        &problem,
+                        opts.method,
+                        opts.criterion,
+                        start,
+                        &mut self.kin.lu,
+                        &mut self.solver,
+                        &mut lambda,
+                    )
+                }
             };
         // The paper's method and the fixed point can give up (not converge, diverge, meet a
         // singular secant matrix) where the equations have a solution: only Newton's failure is a
@@ -552,14 +564,22 @@ impl<'s> Analysis<'s> {
                 self.method = Method::Newton;
                 // Newton as `--method newton` runs it: from the warm start above, then (inside
                 // `solve`) afresh from the frictionless solution.
-                let warm = !self.history.is_empty();
-                self.history
-                    .start(&problem, warm, time, &mut self.kin.lu, &mut lambda);
-                let newton = solve::solve(
+                solve::prepare(&problem, Method::Newton, &mut self.kin.lu, &mut self.solver);
+                let start = if self.history.is_empty() {
+                    solve::Start::Frictionless
+                } else {
+                    solve::Start::Magnitudes(self.history.predict(
+                        &problem.terms,
+                        &signs,
+                        time,
+                        self.solver.frictionless(),
+                    ))
+                };
+                let newton = solve::solve_prepared(
                     &problem,
                     Method::Newton,
                     opts.criterion,
-                    warm,
+                    start,
                     &mut self.kin.lu,
                     &mut self.solver,
                     &mut lambda,
@@ -628,6 +648,27 @@ impl<'s> Analysis<'s> {
                     None => term.magnitude(lambda.as_slice()) - term.constant,
                 };
         }
+        // Newton's next warm start (the other methods start from the frictionless solution): the
+        // loads, and the couplings when the solve took the magnitude form; recorded before the
+        // friction ranges below solve other problems in the workspace.
+        let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
+        let columns = self.solver.directions().zip(self.solver.couplings()).map(
+            |(w, (coupling, first_row))| warm_start::Columns {
+                w,
+                coupling,
+                first_row,
+                lu: &mut self.kin.lu,
+            },
+        );
+        self.history.record(
+            &problem.terms,
+            &resting,
+            &signs,
+            time,
+            &lambda,
+            evaluated,
+            columns,
+        );
         // At a reversal (sign(0) = 0) Coulomb's law allows any friction up to its magnitude: the
         // range is bounded by the solutions with the friction of that joint fully on either side.
         let mut friction_range = std::mem::take(&mut out.friction_range);
@@ -658,7 +699,7 @@ impl<'s> Analysis<'s> {
                     &with,
                     Method::Newton,
                     opts.criterion,
-                    true,
+                    solve::Start::Multipliers,
                     &mut self.kin.lu,
                     &mut self.solver,
                     &mut l,
@@ -676,22 +717,6 @@ impl<'s> Analysis<'s> {
             }
         }
         self.scratch.range = (terms, b, l);
-        // The load sensitivities for Newton's next warm start (the other methods start from the
-        // frictionless solution): small dense systems without reduction.
-        let sensitivity = (opts.method == Method::Newton
-            && self.kin.reduction.is_none()
-            && self.kin.lu.dense_mut().is_some())
-        .then_some(&mut self.kin.lu);
-        // The solve's last residual evaluation, when at this λ, has the terms' loads and values.
-        let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
-        self.history.record(
-            &problem.terms,
-            &resting,
-            time,
-            &lambda,
-            evaluated,
-            sensitivity,
-        );
         // Without any friction: the loads alone (differs from the warm start's λ by the damping and
         // constant friction of `<dynamics>`).
         let mut pure = std::mem::replace(&mut self.scratch.pure, DVector::zeros(0));

@@ -1,13 +1,13 @@
 //! Newton's warm start: the friction of a sample predicted from the previous samples.
 //!
-//! The start is one solve with this sample's φ_q, as the frictionless start is, of
-//! φ_qᵀλ = b + Σ dₖf̂ₖ; everything here is about the predicted magnitudes f̂ₖ. [`LoadHistory`]
-//! records what each converged sample leaves (loads, magnitudes, load sensitivities);
-//! [`Predicted`] solves the next sample's equations with those sensitivities extrapolated.
+//! The start is λ = φ_q⁻ᵀ(b + Σ dₖf̂ₖ), as the frictionless start is φ_q⁻ᵀb; everything here is
+//! about the predicted magnitudes f̂ₖ. [`LoadHistory`] records what each converged sample leaves
+//! (loads, magnitudes, the couplings between the joints' friction and loads); [`Predicted`]
+//! solves the next sample's equations with those couplings extrapolated.
 
 use crate::linalg::{solve_small, Factorization, Lu, SMALL_SOLVE_MAX};
-use crate::solve::{Evaluated, FrictionTerm, Problem, MAX_LOAD};
-use nalgebra::DVector;
+use crate::solve::{Evaluated, FrictionTerm, MAX_LOAD};
+use nalgebra::{DMatrix, DVector};
 
 /// Samples used by the warm-start extrapolation (a polynomial of degree HISTORY − 1).
 const HISTORY: usize = 4;
@@ -20,15 +20,15 @@ const HISTORY: usize = 4;
 ///
 /// The applied forces can change much faster than the geometry (a combustion pressure rises and
 /// falls within a few steps), and a polynomial through the loads cannot follow them. So each
-/// recorded sample also keeps its load sensitivity Gₖ = Lₖφ_q⁻ᵀ (the rows φ_q⁻¹lᵣ: one solve of
-/// a load row, no friction in it, with that sample's factorisation). A converged sample has
-/// yₖ = Gₖ(b + Σ dⱼfⱼ), so the loads are predicted as ŷₖ = Ĝₖ(b + Σ dⱼf̂ⱼ) with this sample's b
-/// and friction directions dⱼ (a reversal flips them) and the extrapolated sensitivity Ĝₖ, and
-/// the magnitudes solve these predicted equations ([`Predicted`]): only the slowly turning
-/// geometry is left to the polynomial. The sensitivities are kept for small dense systems (at most
-/// [`SENSITIVITY_MAX`] unknowns: the rows cost a solve each) without redundant constraints (whose
-/// reduced unknowns are not comparable between samples); elsewhere the loads themselves are
-/// extrapolated.
+/// recorded sample also keeps the couplings Bₖⱼ = Lₖφ_q⁻ᵀdⱼ, joint k's load per unit friction
+/// magnitude at joint j (the columns φ_q⁻ᵀdⱼ are those the solver's low-rank form computed; dⱼ
+/// without its velocity sign, so that a reversal does not break the polynomial). A sample's loads
+/// are yₖ = Lₖλ₀ + Σⱼ Bₖⱼfⱼ with λ₀ = φ_q⁻ᵀb its frictionless solution, so they are predicted
+/// with this sample's λ₀ (exact: it carries the fast applied forces) and the extrapolated
+/// couplings B̂ₖⱼ (with this sample's signs), and the magnitudes solve these predicted equations
+/// ([`Predicted`]): only the slowly turning geometry is left to the polynomial. The couplings are
+/// kept for mechanisms of at most [`COUPLED_JOINTS_MAX`] joints whose solves take the low-rank
+/// form; elsewhere the loads themselves are extrapolated.
 #[derive(Debug, Clone)]
 pub(super) struct LoadHistory {
     /// Sample time of each slot.
@@ -36,12 +36,17 @@ pub(super) struct LoadHistory {
     /// Per joint and slot: the load vector and friction magnitude, when the joint had a term or
     /// was at rest.
     load: Vec<[Option<Recorded>; HISTORY]>,
-    /// Unknowns of the equations when the sensitivities are kept, else 0.
-    n: usize,
-    /// Per slot: whether it has the sensitivities.
-    sensitive: [bool; HISTORY],
-    /// Per joint, slot and load row: φ_q⁻¹lᵣ, n entries each (joint-major, then slot, then row).
-    sensitivity: Vec<f64>,
+    /// Joints of the mechanism when the couplings are kept, else 0.
+    joints: usize,
+    /// Per slot: whether it has the couplings.
+    coupled: [bool; HISTORY],
+    /// Per joint k, load row r, joint j and slot: Bₖⱼ's row r with dⱼ unsigned (the slots of a
+    /// pair together, for the extrapolation).
+    coupling: Vec<f64>,
+    /// The unsigned columns φ_q⁻ᵀdⱼ of the joints recorded in a sample (n each), scratch.
+    columns: Vec<f64>,
+    /// One column being solved (a joint at rest has none from the solver).
+    column: DVector<f64>,
     /// Scratch of the predicted equations ([`Predicted`]), sized once.
     predicted: Predicted,
     /// Slots filled (at most HISTORY); the newest is `newest`.
@@ -49,33 +54,42 @@ pub(super) struct LoadHistory {
     newest: usize,
 }
 
-/// a·b over a's length (a plain loop: the compiler keeps it free of bounds checks).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let b = &b[..a.len()];
-    let mut sum = 0.0;
-    for i in 0..a.len() {
-        sum += a[i] * b[i];
-    }
-    sum
-}
-
 /// A joint's load vector and friction magnitude in one recorded sample.
 type Recorded = ([f64; MAX_LOAD], f64);
 
-/// Largest number of unknowns for which [`LoadHistory`] keeps the load sensitivities.
-const SENSITIVITY_MAX: usize = 40;
+/// Largest number of joints for which [`LoadHistory`] keeps the couplings (their storage grows
+/// with its square).
+const COUPLED_JOINTS_MAX: usize = 64;
+
+/// What a solve in the magnitude form leaves for [`LoadHistory::record`]: W = φ_q⁻ᵀD of the
+/// sample's terms (n × t, the directions with their signs), the couplings between the terms
+/// (B = L W: term k's load row r at row `first_row[k] + r`, t entries each,
+/// [`crate::solve::Workspace::couplings`]) and the LU of φ_q (for the columns of joints at rest,
+/// which have no term).
+pub(super) struct Columns<'a> {
+    pub w: &'a DMatrix<f64>,
+    pub coupling: &'a [f64],
+    pub first_row: &'a [usize],
+    pub lu: &'a mut Factorization,
+}
 
 impl LoadHistory {
-    /// A history for `joints` joints and equations of `n` unknowns.
-    pub(super) fn new(joints: usize, n: usize) -> Self {
-        let n = if n <= SENSITIVITY_MAX { n } else { 0 };
+    /// A history for `joints` joints.
+    pub(super) fn new(joints: usize) -> Self {
+        let coupled = if joints <= COUPLED_JOINTS_MAX {
+            joints
+        } else {
+            0
+        };
         Self {
             time: [0.0; HISTORY],
             load: vec![[None; HISTORY]; joints],
-            n,
-            sensitive: [false; HISTORY],
-            sensitivity: vec![0.0; joints * HISTORY * MAX_LOAD * n],
-            predicted: Predicted::new(joints, n),
+            joints: coupled,
+            coupled: [false; HISTORY],
+            coupling: vec![0.0; coupled * MAX_LOAD * coupled * HISTORY],
+            columns: Vec::new(),
+            column: DVector::zeros(0),
+            predicted: Predicted::new(joints),
             len: 0,
             newest: 0,
         }
@@ -94,28 +108,32 @@ impl LoadHistory {
         (self.newest + HISTORY - age) % HISTORY
     }
 
-    /// Offset of φ_q⁻¹lᵣ of `joint`'s load row `r` in `slot` in [`Self::sensitivity`].
-    fn at(&self, joint: usize, slot: usize, r: usize) -> usize {
-        ((joint * HISTORY + slot) * MAX_LOAD + r) * self.n
+    /// Offset of Bₖⱼ's row r (k = `joint`, j = 0, slot 0) in [`Self::coupling`]; joint j's
+    /// slots are HISTORY entries on.
+    fn at(&self, joint: usize, r: usize) -> usize {
+        (joint * MAX_LOAD + r) * self.joints * HISTORY
     }
 
     /// Records the converged loads and magnitudes of this sample's terms and of the joints at rest
     /// (`resting`: their friction is not in the solution, but their loads are, and the next
-    /// samples' terms continue them), and with `lu` (the LU of this sample's φ_q; None where the
-    /// sensitivities do not apply: a reduced or large system) their sensitivities. `evaluated`:
-    /// the solver's last residual evaluation of `terms` when it was at `lambda`
+    /// samples' terms continue them), and with `columns` (None where the solve did not take the
+    /// low-rank form) the couplings between all of them. `signs`: each joint's velocity sign, as
+    /// in the terms' directions. `evaluated`: the solver's last residual evaluation of `terms`
+    /// when it was at `lambda`
     /// ([`Workspace::evaluated_at`](crate::solve::Workspace::evaluated_at)), whose loads and law
     /// values are then taken as they are (the same arithmetic at the same λ).
     // Not inlined: one call a sample, and callgrind then reports it apart from `solve_sample`.
     #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn record(
         &mut self,
         terms: &[FrictionTerm],
         resting: &[FrictionTerm],
+        signs: &[f64],
         time: f64,
         lambda: &DVector<f64>,
         evaluated: Option<&[Evaluated]>,
-        lu: Option<&mut Factorization>,
+        columns: Option<Columns>,
     ) {
         self.newest = (self.newest + 1) % HISTORY;
         self.len = (self.len + 1).min(HISTORY);
@@ -135,29 +153,75 @@ impl LoadHistory {
             let h = t.load_and_value(0, lambda.as_slice(), None, &mut y);
             self.load[t.joint][slot] = Some((y, h + t.constant));
         }
-        let n = self.n;
-        self.sensitive[slot] = false;
-        let Some(lu) = lu
-            .and_then(Factorization::dense_mut)
-            .filter(|lu| n > 0 && lambda.len() == n && lu.dim() == n)
+        self.coupled[slot] = false;
+        let n = lambda.len();
+        let Some(columns) =
+            columns.filter(|c| self.joints > 0 && c.w.nrows() == n && c.w.ncols() == terms.len())
         else {
             return;
         };
-        // Each term's load rows lᵣ, written where their sensitivities φ_q⁻¹lᵣ are kept (one after
-        // another), and solved there in one sweep.
-        for t in terms.iter().chain(resting) {
-            let dim = t.law.load_dim();
-            let at = self.at(t.joint, slot, 0);
-            let rows = &mut self.sensitivity[at..at + dim * n];
-            rows.fill(0.0);
-            for (r, row) in t.geometry.load.iter().enumerate().take(dim) {
-                for &(c, v) in row {
-                    rows[r * n + c] += v;
+        if resting.is_empty() {
+            // The solver's couplings, unsigned (its directions have the velocity signs, ±1).
+            let (coupling, first_row) = (columns.coupling, columns.first_row);
+            let nt = terms.len();
+            for (k, tk) in terms.iter().enumerate() {
+                for r in 0..tk.law.load_dim() {
+                    let at = self.at(tk.joint, r);
+                    let from = &coupling[(first_row[k] + r) * nt..][..nt];
+                    for (tj, b) in terms.iter().zip(from) {
+                        self.coupling[at + tj.joint * HISTORY + slot] = signs[tj.joint] * b;
+                    }
                 }
             }
-            lu.solve_many(rows);
+            self.coupled[slot] = true;
+            return;
         }
-        self.sensitive[slot] = true;
+        // With joints at rest: the unsigned columns, the terms' from W (times their signs), the
+        // resting joints' (whose directions are unsigned) solved here, and Bₖⱼ = Lₖ · column j
+        // for every recorded pair.
+        let (w, lu) = (columns.w, columns.lu);
+        let recorded = terms.len() + resting.len();
+        self.columns.clear();
+        self.columns.resize(recorded * n, 0.0);
+        for (k, t) in terms.iter().enumerate() {
+            let s = signs[t.joint];
+            let (to, from) = (
+                &mut self.columns[k * n..(k + 1) * n],
+                &w.as_slice()[k * n..],
+            );
+            for (c, wc) in to.iter_mut().zip(from) {
+                *c = s * wc;
+            }
+        }
+        if self.column.len() != n {
+            self.column = DVector::zeros(n);
+        }
+        for (k, t) in resting.iter().enumerate() {
+            self.column.fill(0.0);
+            for &(i, d) in &t.geometry.dir {
+                self.column[i] += d;
+            }
+            lu.solve_transpose(&mut self.column);
+            let at = (terms.len() + k) * n;
+            self.columns[at..at + n].copy_from_slice(self.column.as_slice());
+        }
+        for tk in terms.iter().chain(resting) {
+            for (r, row) in tk.geometry.load.iter().enumerate().take(tk.law.load_dim()) {
+                let at = self.at(tk.joint, r);
+                for (tj, col) in terms
+                    .iter()
+                    .chain(resting)
+                    .zip(self.columns.chunks_exact(n))
+                {
+                    let mut sum = 0.0;
+                    for &(c, v) in row {
+                        sum += v * col[c];
+                    }
+                    self.coupling[at + tj.joint * HISTORY + slot] = sum;
+                }
+            }
+        }
+        self.coupled[slot] = true;
     }
 
     /// Newest consecutive samples that recorded `joint`'s loads.
@@ -176,52 +240,31 @@ impl LoadHistory {
         weights_at(&self.time, &slots, count, time)
     }
 
-    /// λ ← φ_q⁻ᵀ(b + Σ dₖ f̂ₖ) with `lu` (the LU of φ_q the kinematics left): with `warm`, Newton's
-    /// warm start, one solve as the frictionless start is, with the magnitudes f̂ₖ predicted from
-    /// the previous samples ([`Self::add_predicted_friction`]; nothing of this sample but b and
-    /// the friction directions goes into them); without, the frictionless solution.
-    pub(super) fn start(
-        &mut self,
-        p: &Problem,
-        warm: bool,
-        time: f64,
-        lu: &mut Factorization,
-        lambda: &mut DVector<f64>,
-    ) {
-        lambda.copy_from(&p.b);
-        if warm {
-            self.add_predicted_friction(&p.terms, time, &p.b, lambda);
-        }
-        lu.solve_transpose(lambda);
-    }
-
-    /// Adds Σ dₖ f̂ₖ to `rhs`, with f̂ₖ the friction magnitudes predicted from the newest
-    /// consecutive samples that had term k's loads (none: f̂ₖ = 0, the frictionless start for
-    /// that term). `b` is this sample's right-hand side without the friction terms. With the
-    /// sensitivities: the magnitudes that solve the predicted equations ([`Predicted`]); else
-    /// hₖ at the extrapolated loads.
-    pub(super) fn add_predicted_friction(
+    /// Newton's warm start: the friction magnitudes f̂ₖ of this sample's terms predicted from the
+    /// newest consecutive samples that had term k's loads (none: f̂ₖ = 0, the frictionless start
+    /// for that term); nothing of this sample but its frictionless solution λ₀ = φ_q⁻ᵀb, the
+    /// friction directions and their `signs` goes into them. With the couplings (and
+    /// `frictionless`, λ₀): the magnitudes that solve the predicted equations ([`Predicted`]);
+    /// else hₖ at the extrapolated loads. The solver starts from λ = φ_q⁻ᵀ(b + Σ dₖ f̂ₖ)
+    /// ([`crate::solve::Start::Magnitudes`]).
+    pub(super) fn predict(
         &mut self,
         terms: &[FrictionTerm],
+        signs: &[f64],
         time: f64,
-        b: &DVector<f64>,
-        rhs: &mut DVector<f64>,
-    ) {
-        let n = self.n;
-        let sensitive =
-            n > 0 && b.len() == n && (0..self.len).all(|age| self.sensitive[self.slot(age)]);
-        if sensitive {
-            self.predict_magnitudes(terms, time, b);
-            for (t, &f) in terms.iter().zip(&self.predicted.magnitude) {
-                for &(i, d) in &t.geometry.dir {
-                    rhs[i] += f * d;
-                }
-            }
-            return;
+        frictionless: Option<&DVector<f64>>,
+    ) -> &[f64] {
+        let coupled = (0..self.len).all(|age| self.coupled[self.slot(age)]);
+        if let Some(lambda0) = frictionless.filter(|_| coupled && self.joints > 0) {
+            self.predict_magnitudes(terms, signs, time, lambda0);
+            return &self.predicted.magnitude;
         }
+        let guess = &mut self.predicted.magnitude;
+        guess.clear();
+        guess.resize(terms.len(), 0.0);
         // Most terms have loads in every recorded sample: their weights are computed once.
         let full = self.weights(self.len, time);
-        for t in terms {
+        for (k, t) in terms.iter().enumerate() {
             let count = self.count(t.joint);
             if count == 0 {
                 continue;
@@ -244,76 +287,95 @@ impl LoadHistory {
             if !y.iter().all(|v| v.is_finite()) {
                 continue;
             }
-            let f = t.law.value(&y[..dim]) + t.constant;
-            for &(i, d) in &t.geometry.dir {
-                rhs[i] += f * d;
-            }
+            self.predicted.magnitude[k] = t.law.value(&y[..dim]) + t.constant;
         }
+        &self.predicted.magnitude
     }
 
     /// Solves the predicted equations of this sample for the friction magnitudes into
     /// `self.predicted.magnitude` (see [`Predicted`]).
     #[inline(never)]
-    fn predict_magnitudes(&mut self, terms: &[FrictionTerm], time: f64, b: &DVector<f64>) {
-        let (n, len) = (self.n, self.len);
-        let full = self.weights(len, time);
+    fn predict_magnitudes(
+        &mut self,
+        terms: &[FrictionTerm],
+        signs: &[f64],
+        time: f64,
+        lambda0: &DVector<f64>,
+    ) {
+        let len = self.len;
         let mut slots = [0; HISTORY];
         for (age, s) in slots.iter_mut().enumerate() {
             *s = self.slot(age);
         }
-        // The ring's fields are read while the scratch is written (disjoint borrows).
-        let (load, sensitivity) = (&self.load, &self.sensitivity);
-        let p = &mut self.predicted;
+        // The weights for each number of samples a pair of joints has in common.
+        let mut by_count = [[0.0; HISTORY]; HISTORY + 1];
+        for (c, w) in by_count.iter_mut().enumerate().skip(1).take(len) {
+            *w = weights_at(&self.time, &slots, c, time);
+        }
         let nt = terms.len();
+        let p = &mut self.predicted;
         p.magnitude.clear();
         p.magnitude.resize(nt, 0.0);
         p.active.clear();
         p.first.clear();
+        p.count.clear();
         p.coupling.clear();
         p.coupling.resize(nt * MAX_LOAD * nt, 0.0);
         p.base.clear();
         p.base.resize(nt, [0.0; MAX_LOAD]);
-        let b = b.as_slice();
+        let l0 = lambda0.as_slice();
         for (k, t) in terms.iter().enumerate() {
-            let recorded = &load[t.joint];
+            let recorded = &self.load[t.joint];
             let count = (0..len.min(HISTORY))
                 .take_while(|&age| recorded[slots[age]].is_some())
                 .count();
             p.active.push(count > 0);
+            p.count.push(count);
             if count == 0 {
                 continue;
             }
-            let w = if count == len {
-                full
-            } else {
-                weights_at(&self.time, &slots, count, time)
-            };
             // f̂ₖ extrapolated: the first guess.
+            let w = &by_count[count];
             let mut guess = 0.0;
             for i in 0..count {
                 guess += w[i] * recorded[slots[i]].map_or(0.0, |(_, f)| f);
             }
             p.magnitude[k] = guess;
-            // Ĝₖ = Σᵢ wᵢGₖ,ᵢ over the samples and ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ: the base and the
-            // coupling coefficients, row by row. (Bounds the compiler can see: fewer checks.)
-            let dim = t.law.load_dim().min(MAX_LOAD);
-            let mut from: [&[f64]; HISTORY] = [&[]; HISTORY];
-            for i in 0..count {
-                let at = ((t.joint * HISTORY + slots[i]) * MAX_LOAD) * n;
-                from[i] = &sensitivity[at..at + dim * n];
+            // ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼ fⱼ: the base.
+            for (y, row) in p.base[k].iter_mut().zip(&t.geometry.load) {
+                *y = row.iter().map(|&(c, v)| v * l0[c]).sum();
             }
-            let rows = &mut p.rows[..dim * n];
-            combine(&w, &from, count, rows);
-            for r in 0..dim {
-                let g = &rows[r * n..(r + 1) * n];
-                p.base[k][r] = dot(g, b);
-                let coupling = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
-                for j in 0..nt {
-                    let mut sum = 0.0;
-                    for &(i, d) in &terms[j].geometry.dir {
-                        sum += g[i] * d;
-                    }
-                    coupling[j] = sum;
+        }
+        // B̂ₖⱼ over the samples the two joints have in common, with this sample's sign of j. The
+        // common case, both with every sample of a full ring, weighs the ring's slots in place.
+        let mut by_slot = [0.0; HISTORY];
+        for (age, &s) in slots.iter().enumerate().take(len) {
+            by_slot[s] = by_count[len][age];
+        }
+        let jn = self.joints;
+        for (k, tk) in terms.iter().enumerate() {
+            if p.count[k] == 0 {
+                continue;
+            }
+            for r in 0..tk.law.load_dim().min(MAX_LOAD) {
+                let row = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
+                let pairs =
+                    &self.coupling[(tk.joint * MAX_LOAD + r) * jn * HISTORY..][..jn * HISTORY];
+                for (j, tj) in terms.iter().enumerate() {
+                    let count = p.count[k].min(p.count[j]);
+                    let c = &pairs[tj.joint * HISTORY..][..HISTORY];
+                    let sum = if count == HISTORY {
+                        by_slot[0] * c[0]
+                            + by_slot[1] * c[1]
+                            + by_slot[2] * c[2]
+                            + by_slot[3] * c[3]
+                    } else if count == 0 {
+                        continue;
+                    } else {
+                        let w = &by_count[count];
+                        (0..count).map(|i| w[i] * c[slots[i]]).sum()
+                    };
+                    row[j] = signs[tj.joint] * sum;
                 }
             }
         }
@@ -346,56 +408,28 @@ fn weights_at(
     w
 }
 
-/// g ← Σᵢ wᵢ·from[i] over the first `count` samples, in one pass (a sample's rows of a term are
-/// contiguous, so this is a few element-wise multiply-adds the compiler vectorises), with the sums
-/// in the order of one axpy a sample: ((w₀s₀ + w₁s₁) + w₂s₂) + w₃s₃.
-fn combine(w: &[f64; HISTORY], from: &[&[f64]; HISTORY], count: usize, g: &mut [f64]) {
-    let n = g.len();
-    let s0 = &from[0][..n];
-    if count == HISTORY {
-        let (s1, s2, s3) = (&from[1][..n], &from[2][..n], &from[3][..n]);
-        for x in 0..n {
-            g[x] = w[0] * s0[x] + w[1] * s1[x] + w[2] * s2[x] + w[3] * s3[x];
-        }
-        return;
-    }
-    for x in 0..n {
-        g[x] = w[0] * s0[x];
-    }
-    for (&wi, si) in w.iter().zip(from).take(count).skip(1) {
-        axpy(wi, &si[..n], g);
-    }
-}
-
-/// y ← y + a·x (a plain loop: the compiler keeps it free of bounds checks).
-fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    let x = &x[..y.len()];
-    for i in 0..y.len() {
-        y[i] += a * x[i];
-    }
-}
-
-/// The predicted equations of a sample: ŷₖ = Ĝₖ(b + Σⱼ dⱼfⱼ) and fₖ = hₖ(ŷₖ) + cₖ, with Ĝₖ the
-/// load sensitivities extrapolated from the previous samples and this sample's b and friction
-/// directions dⱼ. They are the sample's own equations with its solution operator replaced by a
-/// prediction: no solve of this sample enters them, so solving them is part of the warm start and
+/// The predicted equations of a sample: ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼfⱼ and fₖ = hₖ(ŷₖ) + cₖ, with B̂ₖⱼ
+/// the couplings extrapolated from the previous samples (with this sample's friction signs) and
+/// λ₀ = φ_q⁻ᵀb this sample's frictionless solution. They are the sample's own equations
+/// (`solve::magnitudes`) with the couplings Bₖⱼ = Lₖφ_q⁻ᵀdⱼ replaced by a prediction: no
+/// friction enters a solve of this sample for them, so solving them is part of the warm start and
 /// not an iteration (which is a solve of the sample's own equations), as a predictor-corrector's
 /// predictor is not a corrector step. A single pass (f at the loads of the extrapolated
 /// magnitudes) leaves an error that grows with μ: where the friction moments shift a small
 /// normal force by a comparable amount, Newton then needs a second step. Solved, only the error
-/// of Ĝ is left, and Newton's count no longer grows with μ.
+/// of B̂ is left, and Newton's count no longer grows with μ.
 ///
-/// They are solved by Newton on the magnitudes, F(f) = f − h(Ĝ(b + Df)) − c = 0: a system of
+/// They are solved by Newton on the magnitudes, F(f) = f − h(Lλ₀ + B̂f) − c = 0: a system of
 /// one unknown per friction term, on coefficients computed once (a fixed point contracts only
 /// at a rate near μ and needs tens of passes). Where it does not converge (a kink of a law, or
 /// friction near self-locking in the prediction) the single pass is kept.
 #[derive(Debug, Clone)]
 struct Predicted {
-    /// Ĝₖ of one term: its load rows, n entries each.
-    rows: Vec<f64>,
-    /// Per term: Ĝₖb.
+    /// Per term: the newest consecutive samples with its loads.
+    count: Vec<usize>,
+    /// Per term: Lₖλ₀.
     base: Vec<[f64; MAX_LOAD]>,
-    /// Per term, load row and term j: Ĝₖdⱼ (term-major, then row, then j).
+    /// Per term, load row and term j: B̂ₖⱼ (term-major, then row, then j).
     coupling: Vec<f64>,
     /// Per term: whether it has history (without, fₖ = 0: the frictionless start for it).
     active: Vec<bool>,
@@ -418,15 +452,15 @@ const SMALL: usize = SMALL_SOLVE_MAX;
 /// needs one).
 const PREDICTION_STEPS: usize = 6;
 /// Relative size of F at which Newton on the predicted equations stops. Solving them further
-/// does not improve the start: the prediction's own error (that of Ĝ) is larger. Measured on the
+/// does not improve the start: the prediction's own error (that of B̂) is larger. Measured on the
 /// slider-crank (`examples/profile_targets --samples MU`): the iteration counts for μ = 0.05 …
 /// 0.5 are the same for every tolerance from 1e-13 to 1e-4; at 1e-3 one sample more iterates.
 const PREDICTION_TOL: f64 = 1e-6;
 
 impl Predicted {
-    fn new(joints: usize, n: usize) -> Self {
+    fn new(joints: usize) -> Self {
         Self {
-            rows: vec![0.0; MAX_LOAD * n],
+            count: Vec::with_capacity(joints),
             base: Vec::with_capacity(joints),
             coupling: Vec::with_capacity(joints * MAX_LOAD * joints),
             active: Vec::with_capacity(joints),
@@ -484,7 +518,7 @@ impl Predicted {
                 if !active[k] {
                     continue;
                 }
-                // ŷₖ = Ĝₖb + Σⱼ (Ĝₖdⱼ) fⱼ, kept for the matrix.
+                // ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼ fⱼ, kept for the matrix.
                 let dim = t.law.load_dim().min(MAX_LOAD);
                 let y = &mut load[k];
                 *y = base[k];
@@ -518,7 +552,7 @@ impl Predicted {
                 }
                 return;
             }
-            // ∂F/∂f = I − ∇hₖ(ŷₖ)·Ĝₖdⱼ, column-major.
+            // ∂F/∂f = I − ∇hₖ(ŷₖ)·B̂ₖⱼ, column-major.
             let small = nt <= SMALL;
             let m = if small { nt } else { lu.dim() };
             let mut fixed = [0.0; SMALL * SMALL];
@@ -578,12 +612,68 @@ mod tests {
     use super::*;
     use crate::constraints::{FrictionGeometry, Jacobian};
     use crate::friction::LoadLaw;
+    use crate::solve::{self, Method, Problem, Workspace};
 
-    /// A journal (y = (F₁, F₂), f = r‖y‖) on 3 unknowns with a fixed φ_q (so the sensitivities
+    /// Records `samples` (each time, λ, b and the velocity sign of the friction, ±1) of `terms`
+    /// (directions unsigned) on φ_q = `jac` into a history, with the couplings the solver's
+    /// magnitude form computes (`coupled`) or without, and predicts the magnitudes at `at` (time,
+    /// b, sign).
+    fn predict_after(
+        jac: &Jacobian,
+        terms: &[FrictionTerm],
+        samples: &[(f64, DVector<f64>, DVector<f64>, f64)],
+        at: (f64, DVector<f64>, f64),
+        coupled: bool,
+    ) -> Vec<f64> {
+        let n = jac.nrows();
+        let mut lu = Factorization::for_size(n);
+        assert!(lu.factor_jacobian(jac, false));
+        let joints = terms.iter().map(|t| t.joint + 1).max().unwrap_or(0);
+        let moment_rows = vec![false; n];
+        let problem = |b: DVector<f64>, s: f64| Problem {
+            jac,
+            b,
+            terms: terms
+                .iter()
+                .map(|t| {
+                    let mut t = t.clone();
+                    for e in &mut t.geometry.dir {
+                        e.1 *= s;
+                    }
+                    t
+                })
+                .collect(),
+            moment_rows: &moment_rows,
+            unreduced: None,
+        };
+        let mut ws = Workspace::new(n);
+        let mut history = LoadHistory::new(joints);
+        for (time, lambda, b, s) in samples {
+            let p = problem(b.clone(), *s);
+            let signs = vec![*s; joints];
+            solve::prepare(&p, Method::Newton, &mut lu, &mut ws);
+            let columns = ws.directions().zip(ws.couplings()).filter(|_| coupled).map(
+                |(w, (coupling, first_row))| Columns {
+                    w,
+                    coupling,
+                    first_row,
+                    lu: &mut lu,
+                },
+            );
+            history.record(&p.terms, &[], &signs, *time, lambda, None, columns);
+        }
+        let p = problem(at.1, at.2);
+        solve::prepare(&p, Method::Newton, &mut lu, &mut ws);
+        history
+            .predict(&p.terms, &vec![at.2; joints], at.0, ws.frictionless())
+            .to_vec()
+    }
+
+    /// A journal (y = (F₁, F₂), f = r‖y‖) on 3 unknowns with a fixed φ_q (so the couplings
     /// extrapolate exactly): samples whose b jumps about (the load turns by a non-polynomial
     /// angle) and whose load size, and so the friction magnitude, is not a polynomial in time
     /// either, with the friction moment feeding back into the load (φ_q couples them). Solved
-    /// through the sensitivities, the predicted equations give the magnitude exactly; the loads
+    /// through the couplings, the predicted equations give the magnitude exactly; the loads
     /// extrapolated as they are, far off.
     #[test]
     fn warm_start_follows_a_jumping_load_through_the_sensitivities() {
@@ -604,11 +694,10 @@ mod tests {
             }
             jac.end_row();
         }
-        let mut lu = Factorization::for_size(3);
-        assert!(lu.factor_jacobian(&jac, false));
-        // Sample i: λ with the load y = (λ₀ + λ₁/2, λ₁) of size 10 + t (f linear in t) at the
-        // angle 7t², λ₂ jumping too, and the b that makes it the solution: φ_qᵀλ = b + d f.
-        let sample = |t: f64| {
+        // Sample t: λ with the load y = (λ₀ + λ₁/2, λ₁) of size 10 + 3 sin 2.3t at the angle 7t²,
+        // λ₂ jumping too, and the b that makes it the solution with the friction's sign `s`:
+        // φ_qᵀλ = b + s d f.
+        let sample = |t: f64, s: f64| {
             let (size, angle) = (10.0 + 3.0 * (2.3 * t).sin(), 7.0 * t * t);
             let y1 = size * angle.sin();
             let lambda = DVector::from_vec(vec![
@@ -618,32 +707,30 @@ mod tests {
             ]);
             let mut b = DVector::zeros(3);
             jac.mul_transpose(1.0, lambda.as_slice(), 0.0, b.as_mut_slice());
-            b[2] -= arm * size;
-            (lambda, b)
+            b[2] -= s * arm * size;
+            (t, lambda, b, s)
         };
         let terms = std::slice::from_ref(&term);
-        let predict = |n: usize, lu: &mut Factorization| {
-            let mut history = LoadHistory::new(1, n);
-            for i in 0..HISTORY {
-                let (lambda, _) = sample(i as f64);
-                history.record(terms, &[], i as f64, &lambda, None, Some(lu));
-            }
-            let t = HISTORY as f64;
-            let (_, b) = sample(t);
-            let mut rhs = DVector::zeros(3);
-            history.add_predicted_friction(terms, t, &b, &mut rhs);
-            rhs[2]
-        };
-        let exact = arm * (10.0 + 3.0 * (2.3 * HISTORY as f64).sin());
-        let moved = predict(3, &mut lu);
-        assert!((moved - exact).abs() < 1e-12 * exact, "{moved} vs {exact}");
-        let plain = predict(0, &mut lu);
-        assert!((plain - exact).abs() > 0.1 * exact, "{plain} vs {exact}");
+        let t = HISTORY as f64;
+        let exact = arm * (10.0 + 3.0 * (2.3 * t).sin());
+        // The friction turning one way throughout, and reversing between the recorded samples
+        // and again at the predicted one: the couplings are kept without the sign.
+        for signs in [[1.0; HISTORY + 1], [1.0, 1.0, -1.0, -1.0, 1.0]] {
+            let samples: Vec<_> = (0..HISTORY).map(|i| sample(i as f64, signs[i])).collect();
+            let (_, _, b, s) = sample(t, signs[HISTORY]);
+            let moved = predict_after(&jac, terms, &samples, (t, b.clone(), s), true)[0];
+            assert!(
+                (moved - exact).abs() < 1e-12 * exact,
+                "{signs:?}: {moved} vs {exact}"
+            );
+            let plain = predict_after(&jac, terms, &samples, (t, b, s), false)[0];
+            assert!((plain - exact).abs() > 0.1 * exact, "{plain} vs {exact}");
+        }
     }
 
     /// As above with six journals on twelve unknowns, every friction moment feeding the other
     /// joints' loads: more terms than the fixed-size Newton of the predicted equations takes, so
-    /// the general one (the dense `Lu`) solves them. With exact sensitivities the only error left
+    /// the general one (the dense `Lu`) solves them. With exact couplings the only error left
     /// is the stop (|fₖ − hₖ| ≤ 1e-6·|hₖ|, reached by Newton's quadratic steps, then one more
     /// pass): far below 1e-10 here (2e-12), where one pass is 1.5 % off.
     #[test]
@@ -672,8 +759,6 @@ mod tests {
             }
             jac.end_row();
         }
-        let mut lu = Factorization::for_size(n);
-        assert!(lu.factor_jacobian(&jac, false));
         let size = |k: usize, t: f64| 10.0 + k as f64 + 3.0 * (2.3 * t + k as f64).sin();
         // Sample t: each joint's load of `size` at a jumping angle, and the b that makes λ the
         // solution: φ_qᵀλ = b + Σ dₖ r|yₖ|.
@@ -689,24 +774,16 @@ mod tests {
                 }
             }
             jac.mul_transpose(1.0, lambda.as_slice(), 1.0, b.as_mut_slice());
-            (lambda, b)
+            (t, lambda, b, 1.0)
         };
-        let mut history = LoadHistory::new(joints, n);
-        for i in 0..HISTORY {
-            let (lambda, _) = sample(i as f64);
-            history.record(&terms, &[], i as f64, &lambda, None, Some(&mut lu));
-        }
+        let samples: Vec<_> = (0..HISTORY).map(|i| sample(i as f64)).collect();
         let t = HISTORY as f64;
-        let (_, b) = sample(t);
-        let mut rhs = DVector::zeros(n);
-        history.add_predicted_friction(&terms, t, &b, &mut rhs);
-        let mut exact = DVector::zeros(n);
-        for (k, term) in terms.iter().enumerate() {
-            for &(i, d) in &term.geometry.dir {
-                exact[i] += d * arm * size(k, t);
-            }
+        let predicted = predict_after(&jac, &terms, &samples, (t, sample(t).2, 1.0), true);
+        let mut err: f64 = 0.0;
+        for (k, f) in predicted.iter().enumerate() {
+            let exact = arm * size(k, t);
+            err = err.max((f - exact).abs() / exact);
         }
-        let err = (&rhs - &exact).amax() / exact.amax();
-        assert!(err < 1e-10, "{rhs} vs {exact}: {err:e}");
+        assert!(err < 1e-10, "{predicted:?}: {err:e}");
     }
 }

@@ -15,6 +15,7 @@
 mod augmented;
 mod fixed_point;
 mod low_rank;
+mod magnitudes;
 mod newton;
 mod paper;
 mod residual;
@@ -27,7 +28,7 @@ use crate::constraints::{FrictionGeometry, Jacobian};
 use crate::friction::LoadLaw;
 use crate::linalg::Factorization;
 use crate::model::JointId;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// A solution method (`--method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -240,6 +241,10 @@ pub struct Workspace {
     /// The friction-augmented matrix as a low-rank update of φ_qᵀ (few terms).
     low_rank: low_rank::LowRank,
     use_low_rank: bool,
+    /// Newton's form on the friction magnitudes (with the low-rank form).
+    magnitudes: magnitudes::Magnitudes,
+    /// Whether the last [`prepare`] made the magnitude form (Newton, few terms).
+    magnitudes_ready: bool,
     /// W = φ_q⁻ᵀD, n × t column-major, for [`uniqueness`] when the solve did not build the
     /// low-rank form (its storage grows to the largest t once, so samples allocate nothing).
     uniqueness_w: Vec<f64>,
@@ -262,6 +267,8 @@ impl Workspace {
             expanded: DVector::zeros(0),
             low_rank: Default::default(),
             use_low_rank: false,
+            magnitudes: Default::default(),
+            magnitudes_ready: false,
             uniqueness_w: Vec::new(),
             uniqueness_y: DVector::zeros(n),
         }
@@ -276,6 +283,26 @@ impl Workspace {
     /// problem being the one last evaluated (each solve starts with a residual of its own).
     pub fn evaluated_at(&self, lambda: &DVector<f64>, terms: usize) -> Option<&[Evaluated]> {
         evaluated_at(&self.evaluated, &self.evaluated_lambda, lambda, terms)
+    }
+
+    /// λ₀ = φ_q⁻ᵀb, the frictionless solution, of the problem last [`prepare`]d when Newton
+    /// takes the magnitude form there (few terms); the warm start predicts from it.
+    pub fn frictionless(&self) -> Option<&DVector<f64>> {
+        self.magnitudes_ready.then(|| self.magnitudes.lambda0())
+    }
+
+    /// W = φ_q⁻ᵀD (n × t, the friction directions with their signs) of the problem last
+    /// [`prepare`]d, when Newton takes the magnitude form there; the warm start records the
+    /// couplings from it.
+    pub fn directions(&self) -> Option<&DMatrix<f64>> {
+        self.magnitudes_ready.then(|| self.low_rank.w())
+    }
+
+    /// The couplings B = L W of the magnitude form of the problem last [`prepare`]d (see
+    /// [`Self::directions`]): term k's load row r at row `first_row[k] + r`, t entries each,
+    /// as (B, first_row).
+    pub fn couplings(&self) -> Option<(&[f64], &[usize])> {
+        self.magnitudes_ready.then(|| self.magnitudes.coupling())
     }
 
     /// Readies the friction-augmented matrix of this sample's problem for `method`: the low-rank
@@ -293,10 +320,15 @@ impl Workspace {
     /// report's values stay those of the full factorisation.
     fn prepare(&mut self, p: &Problem, method: Method, jlu: &mut Factorization) {
         let (n, t) = (p.b.len(), p.terms.len());
+        self.magnitudes_ready = false;
         let small_dense =
             method == Method::Paper && matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
         if t <= low_rank::MAX_TERMS && !small_dense {
             self.low_rank.prepare(p, jlu);
+            if method == Method::Newton {
+                self.magnitudes.prepare(p, jlu, self.low_rank.w());
+                self.magnitudes_ready = true;
+            }
             self.use_low_rank = true;
         } else {
             self.use_low_rank = false;
@@ -365,14 +397,53 @@ pub fn frictionless(p: &Problem, jlu: &mut Factorization, lambda: &mut DVector<f
     jlu.solve_transpose(lambda);
 }
 
-/// Solves one sample. `jlu` is the LU of φ_q (left by the kinematics); `lambda` holds the warm
-/// start on entry (used by Newton only) and the solution on exit. Samples without load-dependent
-/// friction take one linear solve and 0 iterations.
+/// Where Newton starts (the other methods start from the frictionless solution).
+#[derive(Debug, Clone, Copy)]
+pub enum Start<'a> {
+    /// The frictionless solution φ_q⁻ᵀb.
+    Frictionless,
+    /// The multipliers in `lambda` on entry.
+    Multipliers,
+    /// Predicted friction magnitudes f̂, one per term: λ = φ_q⁻ᵀ(b + Σ dₖf̂ₖ).
+    Magnitudes(&'a [f64]),
+}
+
+/// Solves one sample. `jlu` is the LU of φ_q (left by the kinematics); `lambda` holds the
+/// solution on exit (and the start on entry with [`Start::Multipliers`]). Samples without
+/// load-dependent friction take one linear solve and 0 iterations.
 pub fn solve(
     p: &Problem,
     method: Method,
     criterion: Criterion,
-    warm_start: bool,
+    start: Start,
+    jlu: &mut Factorization,
+    ws: &mut Workspace,
+    lambda: &mut DVector<f64>,
+) -> Result<Solution, Failure> {
+    prepare(p, method, jlu, ws);
+    solve_prepared(p, method, criterion, start, jlu, ws, lambda)
+}
+
+/// The part of [`solve`] that is fixed for the sample before the iteration starts: with the
+/// paper's method or Newton and few terms the low-rank form (W = φ_q⁻ᵀD), with Newton also
+/// λ₀ = φ_q⁻ᵀb and the couplings of the magnitude form, which the warm start reads
+/// ([`Workspace::frictionless`]) before [`solve_prepared`] iterates.
+pub fn prepare(p: &Problem, method: Method, jlu: &mut Factorization, ws: &mut Workspace) {
+    ws.magnitudes_ready = false;
+    if jlu.pivot_ratio() < SINGULAR_POSITION || p.terms.is_empty() {
+        return;
+    }
+    if method != Method::FixedPoint {
+        ws.prepare(p, method, jlu);
+    }
+}
+
+/// [`solve`] after [`prepare`] of the same problem and method.
+pub fn solve_prepared(
+    p: &Problem,
+    method: Method,
+    criterion: Criterion,
+    start: Start,
     jlu: &mut Factorization,
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
@@ -397,14 +468,39 @@ pub fn solve(
         }
         Method::Paper => {
             frictionless(p, jlu, lambda);
-            ws.prepare(p, Method::Paper, jlu);
             paper::iterate(p, criterion, jlu, ws, lambda)
         }
         Method::Newton => {
             let mut spent = 0;
-            ws.prepare(p, Method::Newton, jlu);
-            if warm_start {
-                match newton::iterate_from_guess(p, criterion, jlu, ws, lambda) {
+            // With few terms Newton runs on the magnitudes (`magnitudes`), from a prediction of
+            // them or from zero; otherwise on λ.
+            let in_magnitudes = ws.magnitudes_ready;
+            let guess = match start {
+                Start::Frictionless => None,
+                Start::Multipliers => {
+                    Some(newton::iterate_from_guess(p, criterion, jlu, ws, lambda))
+                }
+                Start::Magnitudes(f) if in_magnitudes => Some(newton::iterate_magnitudes(
+                    p,
+                    criterion,
+                    ws,
+                    Some(f),
+                    lambda,
+                    true,
+                )),
+                Start::Magnitudes(f) => {
+                    lambda.copy_from(&p.b);
+                    for (t, &fk) in p.terms.iter().zip(f) {
+                        for &(i, d) in &t.geometry.dir {
+                            lambda[i] += fk * d;
+                        }
+                    }
+                    jlu.solve_transpose(lambda);
+                    Some(newton::iterate_from_guess(p, criterion, jlu, ws, lambda))
+                }
+            };
+            if let Some(guess) = guess {
+                match guess {
                     Ok(s) => return Ok(s),
                     // A poor extrapolation (e.g. across a velocity reversal): start afresh, and
                     // count what the failed attempt cost.
@@ -413,8 +509,12 @@ pub fn solve(
                     Err(_) => spent = 1,
                 }
             }
-            frictionless(p, jlu, lambda);
-            let mut s = newton::iterate(p, criterion, jlu, ws, lambda)?;
+            let mut s = if in_magnitudes {
+                newton::iterate_magnitudes(p, criterion, ws, None, lambda, false)?
+            } else {
+                frictionless(p, jlu, lambda);
+                newton::iterate(p, criterion, jlu, ws, lambda)?
+            };
             s.iterations += spent;
             Ok(s)
         }

@@ -7,7 +7,7 @@
 //! load, the switch of a two-end contact).
 
 use super::residual::relative_residual;
-use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace};
+use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
 use crate::linalg::Factorization;
 use nalgebra::DVector;
 
@@ -78,6 +78,82 @@ fn iterate_with(
         loop {
             lambda.copy_from(&ws.prev);
             lambda.axpy(-alpha, &ws.step, 1.0);
+            let new_res = relative_residual(p, lambda, ws);
+            if new_res < res || alpha < 1e-3 {
+                if new_res >= res && res > STALL_FLOOR && give_up_on_stall {
+                    return Err(Failure::NoConvergence {
+                        iterations: it,
+                        residual: new_res,
+                    });
+                }
+                res = new_res;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        let done = match criterion {
+            Criterion::Relative(tol) => res <= tol,
+            Criterion::AbsoluteStep(tol) => (&*lambda - &ws.prev).amax() < tol,
+        };
+        if done {
+            return Ok(Solution {
+                iterations: it,
+                residual: res,
+            });
+        }
+    }
+    Err(Failure::NoConvergence {
+        iterations: MAX_ITERATIONS,
+        residual: res,
+    })
+}
+
+/// Newton on the friction magnitudes (`super::magnitudes`) from `start` (None: the frictionless
+/// solution), with the workspace prepared for this problem in the low-rank form: the same
+/// iterates, line search, stall rule and criterion as [`iterate_with`] on λ, with every iterate
+/// λ = λ₀ + W f. `give_up_on_stall` as in [`iterate_from_guess`].
+pub(super) fn iterate_magnitudes(
+    p: &Problem,
+    criterion: Criterion,
+    ws: &mut Workspace,
+    start: Option<&[f64]>,
+    lambda: &mut DVector<f64>,
+    give_up_on_stall: bool,
+) -> Result<Solution, Failure> {
+    ws.magnitudes.start(start);
+    ws.magnitudes.multipliers(ws.low_rank.w(), lambda);
+    let mut res = relative_residual(p, lambda, ws);
+    if let Criterion::Relative(tol) = criterion {
+        if res <= tol {
+            return Ok(Solution {
+                iterations: 0,
+                residual: res,
+            });
+        }
+    }
+    for it in 1..=MAX_ITERATIONS {
+        ws.prev.copy_from(lambda);
+        // The residual's evaluation is at this λ: its loads and magnitudes give the step.
+        let mut pivot_ratio = 0.0;
+        let Workspace {
+            magnitudes,
+            evaluated,
+            f,
+            ..
+        } = ws;
+        let ok = magnitudes.newton_step(p, evaluated, f, &mut pivot_ratio);
+        if !ok || pivot_ratio < SINGULAR {
+            let prev = ws.prev.clone();
+            let joints = locking_joints(p, &prev, false, ws);
+            return Err(Failure::SelfLocking {
+                joints,
+                pivot_ratio,
+            });
+        }
+        let mut alpha = 1.0;
+        loop {
+            ws.magnitudes.along_step(alpha);
+            ws.magnitudes.multipliers(ws.low_rank.w(), lambda);
             let new_res = relative_residual(p, lambda, ws);
             if new_res < res || alpha < 1e-3 {
                 if new_res >= res && res > STALL_FLOOR && give_up_on_stall {

@@ -30,10 +30,9 @@
 //! Cost: t loads and gradients (t the number of friction terms), one t × t product and a bound on
 //! the spectral radius of |GW| (a few t × t products with a vector); only when that bound is not
 //! below 1 (below it every tested determinant is positive), t + 2 t × t determinants (Gaussian
-//! elimination, one buffer); W = φ_q⁻ᵀD is the one the paper's method and Newton prepared for the
-//! sample (computed here, t solves, after the fixed point). Measured on the targets' slider-crank
-//! with friction in every joint (callgrind, `examples/profile_targets`): about 3k instructions of
-//! a sample's 68k.
+//! elimination, one buffer). After Newton GW = ∇h B is formed from the couplings B = L W of its
+//! magnitude form (`solve::magnitudes`); after the paper's method from the W it prepared; after the
+//! fixed point W = φ_q⁻ᵀD is computed here (t solves).
 //! Beyond 24 terms (`low_rank::MAX_TERMS`, the full-matrix path) the test is not made.
 
 use super::{low_rank, Problem, Workspace, MAX_LOAD};
@@ -60,23 +59,6 @@ pub fn orientation(
     if t == 0 || t > low_rank::MAX_TERMS {
         return None;
     }
-    // W = φ_q⁻ᵀD (column-major, n × t): Newton (and the paper's method, unless it factorised a
-    // small dense system in full) left it in the low-rank form (`Workspace::prepare`); otherwise
-    // it is computed here (t solves with φ_q) into the workspace's buffer.
-    let n = p.b.len();
-    let w: &[f64] = if prepared && ws.use_low_rank && ws.low_rank.w().shape() == (n, t) {
-        ws.low_rank.w().as_slice()
-    } else {
-        if ws.uniqueness_y.len() != n {
-            ws.uniqueness_y = DVector::zeros(n);
-        }
-        let w = &mut ws.uniqueness_w;
-        w.clear();
-        low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, |_, col| {
-            w.extend_from_slice(col.as_slice())
-        });
-        &ws.uniqueness_w
-    };
     let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
     // G W, t × t row-major, row k = ∇hₖᵀ Lₖ W; on the stack for the usual few terms.
     let (mut stack, mut heap) = ([0.0; SMALL * SMALL], Vec::new());
@@ -89,17 +71,55 @@ pub fn orientation(
     // The loads and law values at the solution: those of the solve's last residual evaluation
     // when it was at this λ (Newton's convergence test), else computed here.
     let evaluated = super::evaluated_at(&ws.evaluated, &ws.evaluated_lambda, lambda, t);
-    for (k, term) in p.terms.iter().enumerate() {
-        let dim = term.law.load_dim();
-        let h = term.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
-        if h <= 0.0 {
-            continue;
+    let n = p.b.len();
+    if prepared && ws.magnitudes_ready && ws.magnitudes.coupling().1.len() == t {
+        // Newton's magnitude form left the couplings B = L W: row k of G W is ∇hₖᵀ Bₖ.
+        let (coupling, first_row) = ws.magnitudes.coupling();
+        for (k, term) in p.terms.iter().enumerate() {
+            let dim = term.law.load_dim();
+            let h = term.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
+            if h <= 0.0 {
+                continue;
+            }
+            term.law.gradient(&y[..dim], &mut grad);
+            let row = &mut gw[k * t..(k + 1) * t];
+            for (r, &g) in grad[..dim].iter().enumerate() {
+                let b = &coupling[(first_row[k] + r) * t..][..t];
+                for (x, bj) in row.iter_mut().zip(b) {
+                    *x += g * bj;
+                }
+            }
         }
-        term.law.gradient(&y[..dim], &mut grad);
-        for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
-            for &(c, l) in row {
-                for j in 0..t {
-                    gw[k * t + j] += gr * l * w[j * n + c];
+    } else {
+        // W = φ_q⁻ᵀD (column-major, n × t): the paper's method (unless it factorised a small
+        // dense system in full) left it in the low-rank form (`Workspace::prepare`); otherwise it
+        // is computed here (t solves with φ_q) into the workspace's buffer.
+        let w: &[f64] = if prepared && ws.use_low_rank && ws.low_rank.w().shape() == (n, t) {
+            ws.low_rank.w().as_slice()
+        } else {
+            if ws.uniqueness_y.len() != n {
+                ws.uniqueness_y = DVector::zeros(n);
+            }
+            let w = &mut ws.uniqueness_w;
+            w.clear();
+            low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, |_, col| {
+                w.extend_from_slice(col.as_slice())
+            });
+            &ws.uniqueness_w
+        };
+        let evaluated = super::evaluated_at(&ws.evaluated, &ws.evaluated_lambda, lambda, t);
+        for (k, term) in p.terms.iter().enumerate() {
+            let dim = term.law.load_dim();
+            let h = term.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
+            if h <= 0.0 {
+                continue;
+            }
+            term.law.gradient(&y[..dim], &mut grad);
+            for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
+                for &(c, l) in row {
+                    for j in 0..t {
+                        gw[k * t + j] += gr * l * w[j * n + c];
+                    }
                 }
             }
         }

@@ -1,0 +1,230 @@
+//! The sample's equations in the friction magnitudes, where Newton iterates when the terms are few.
+//!
+//! Every λ(f) = λ₀ + W f, with λ₀ = φ_q⁻ᵀb and W = φ_q⁻ᵀD (the columns of `low_rank`), satisfies
+//! the linear part of the equations, φ_qᵀλ = b + D f, and its joint loads are
+//! Lₖλ(f) = Lₖλ₀ + Σⱼ Bₖⱼ fⱼ with the coupling B = L W (a term's load per unit magnitude of
+//! each term). The sample's equations are then t equations in the t magnitudes,
+//!
+//! ```text
+//! F(f) = f − h(Lλ₀ + B f) − c = 0,
+//! ```
+//!
+//! and Newton on them takes the steps of Newton on R(λ) = 0: at λ = λ(f), R(λ) = D F(f), and with
+//! K = φ_qᵀ − D ∇h L the identity K⁻¹D = W (I − ∇h B)⁻¹ makes the λ-step K⁻¹R equal to W times
+//! the magnitude step (I − ∇h B)⁻¹F. Same iterates in exact arithmetic, same iteration counts;
+//! per iteration this form needs no solve with φ_q (the new multipliers are λ₀ + W f, n·t
+//! multiply-adds) and no products with the n-wide rows of G, only the t × t matrix I − ∇h B.
+//! Its one-off cost is λ₀ (one solve) and B (a few multiply-adds per load entry), beside the W
+//! the low-rank form computes anyway. The residual that decides convergence is still that of
+//! the multipliers, R(λ) in full ([`super::relative_residual`]).
+
+use super::{Evaluated, Problem, MAX_LOAD};
+use crate::linalg::{Factorization, Lu};
+use nalgebra::{DMatrix, DVector};
+
+/// λ₀, the coupling B and Newton's state on the magnitudes (sized once per number of terms).
+#[derive(Debug, Clone, Default)]
+pub struct Magnitudes {
+    /// λ₀ = φ_q⁻ᵀ b, the frictionless solution.
+    lambda0: DVector<f64>,
+    /// B = L W: for each term k its load rows, t entries each, from `first_row[k]` (rows of t).
+    coupling: Vec<f64>,
+    /// Index of term k's first load row in `coupling` (in rows of t entries).
+    first_row: Vec<usize>,
+    /// The magnitudes f of the current iterate.
+    f: Vec<f64>,
+    /// Those of the iterate before.
+    prev: Vec<f64>,
+    /// F(f), then Newton's step (I − ∇h B)⁻¹F.
+    step: DVector<f64>,
+    /// LU of I − ∇h B.
+    jacobian: Option<Lu>,
+}
+
+impl Magnitudes {
+    /// λ₀ and B for this sample's problem; `w` is W = φ_q⁻ᵀD (n × t, [`super::low_rank`]).
+    pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization, w: &DMatrix<f64>) {
+        let (n, t) = (p.b.len(), p.terms.len());
+        if self.lambda0.len() != n {
+            self.lambda0 = DVector::zeros(n);
+        }
+        if self.f.len() != t {
+            self.f = vec![0.0; t];
+            self.prev = vec![0.0; t];
+            self.step = DVector::zeros(t);
+            self.jacobian = Some(Lu::new(t));
+        }
+        self.lambda0.copy_from(&p.b);
+        jlu.solve_transpose(&mut self.lambda0);
+        self.first_row.clear();
+        let rows: usize = p.terms.iter().map(|t| t.law.load_dim()).sum();
+        self.coupling.clear();
+        self.coupling.resize(rows * t, 0.0);
+        let w = &w.as_slice()[..n * t];
+        let mut row = 0;
+        for term in &p.terms {
+            self.first_row.push(row);
+            for l in term.geometry.load.iter().take(term.law.load_dim()) {
+                let b = &mut self.coupling[row * t..(row + 1) * t];
+                for &(c, v) in l {
+                    for (j, bj) in b.iter_mut().enumerate() {
+                        *bj += v * w[j * n + c];
+                    }
+                }
+                row += 1;
+            }
+        }
+    }
+
+    /// The magnitudes to start from: `start` (one per term), or none (the frictionless λ₀).
+    pub fn start(&mut self, start: Option<&[f64]>) {
+        match start {
+            Some(s) => self.f.copy_from_slice(s),
+            None => self.f.fill(0.0),
+        }
+    }
+
+    /// λ ← λ₀ + W f at the current magnitudes.
+    pub fn multipliers(&self, w: &DMatrix<f64>, lambda: &mut DVector<f64>) {
+        let n = self.lambda0.len();
+        let l = &mut lambda.as_mut_slice()[..n];
+        l.copy_from_slice(self.lambda0.as_slice());
+        for (&fj, wj) in self.f.iter().zip(w.as_slice().chunks_exact(n)) {
+            for (li, wi) in l.iter_mut().zip(wj) {
+                *li += wi * fj;
+            }
+        }
+    }
+
+    /// Factorises ∂F/∂f = I − ∇h B at the loads of `evaluated` (the residual's evaluation at the
+    /// current multipliers) and solves for the step (I − ∇h B)⁻¹F with F = f − `f_of_lambda`
+    /// (the magnitudes hₖ + cₖ of that evaluation). False if the matrix is singular, with its
+    /// pivot ratio in `pivot_ratio` (det K = det φ_qᵀ · det(I − ∇h B): self-locking).
+    pub fn newton_step(
+        &mut self,
+        p: &Problem,
+        evaluated: &[Evaluated],
+        f_of_lambda: &[f64],
+        pivot_ratio: &mut f64,
+    ) -> bool {
+        let t = self.f.len();
+        let lu = self.jacobian.as_mut().expect("prepared");
+        // Column-major t × t: entry (k, j) = δₖⱼ − Σᵣ ∂hₖ/∂yᵣ Bₖᵣⱼ.
+        let c = lu.matrix_mut().as_mut_slice();
+        c.fill(0.0);
+        for k in 0..t {
+            c[k * t + k] = 1.0;
+        }
+        let mut grad = [0.0; MAX_LOAD];
+        for (k, (term, e)) in p.terms.iter().zip(evaluated).enumerate() {
+            if e.h <= 0.0 {
+                continue;
+            }
+            let dim = term.law.load_dim();
+            term.law.gradient(&e.load[..dim], &mut grad);
+            for (r, &g) in grad[..dim].iter().enumerate() {
+                if g == 0.0 {
+                    continue;
+                }
+                let b = &self.coupling[(self.first_row[k] + r) * t..][..t];
+                for (j, bj) in b.iter().enumerate() {
+                    c[j * t + k] -= g * bj;
+                }
+            }
+        }
+        let ok = lu.factor_in_place();
+        *pivot_ratio = lu.pivot_ratio;
+        if !ok {
+            return false;
+        }
+        for ((s, f), fl) in self.step.iter_mut().zip(&self.f).zip(f_of_lambda) {
+            *s = f - fl;
+        }
+        lu.solve(&mut self.step);
+        self.prev.copy_from_slice(&self.f);
+        true
+    }
+
+    /// f ← f_prev − α·step: a point on the last Newton step.
+    pub fn along_step(&mut self, alpha: f64) {
+        for ((f, p), s) in self.f.iter_mut().zip(&self.prev).zip(self.step.iter()) {
+            *f = p - alpha * s;
+        }
+    }
+
+    /// B = L W of the last [`Self::prepare`]: term k's load row r at row `first_row[k] + r` of t
+    /// entries (the couplings with each term, its direction's sign included).
+    pub fn coupling(&self) -> (&[f64], &[usize]) {
+        (&self.coupling, &self.first_row)
+    }
+
+    /// λ₀ = φ_q⁻ᵀb of the last [`Self::prepare`].
+    pub fn lambda0(&self) -> &DVector<f64> {
+        &self.lambda0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{newton, prepare, relative_residual, Criterion, FrictionTerm, Method};
+    use super::super::{Problem, Workspace};
+    use crate::constraints::{FrictionGeometry, Jacobian};
+    use crate::friction::LoadLaw;
+    use crate::linalg::Factorization;
+    use nalgebra::DVector;
+
+    /// Newton on the magnitudes takes Newton's steps on λ: from the frictionless start both reach
+    /// the same solution in the same number of iterations, on a 4 × 4 φ_q with two journals
+    /// whose friction feeds each other's loads.
+    #[test]
+    fn newton_on_the_magnitudes_takes_the_steps_of_newton_on_the_multipliers() {
+        let dense = [
+            [2.0, 0.3, 0.0, 1.0],
+            [0.1, 1.5, 0.2, 0.0],
+            [0.0, 0.4, 3.0, 0.5],
+            [1.0, 0.0, 0.2, 2.5],
+        ];
+        let mut jac = Jacobian::new(4);
+        for row in dense {
+            for (c, v) in row.iter().enumerate() {
+                jac.push(c, *v);
+            }
+            jac.end_row();
+        }
+        let term = |joint, dir: Vec<(usize, f64)>, load: Vec<Vec<(usize, f64)>>| FrictionTerm {
+            joint,
+            geometry: FrictionGeometry { dir, load },
+            law: LoadLaw::Journal { arm: 0.3 },
+            constant: 0.1,
+        };
+        let moment_rows = vec![false; 4];
+        let p = Problem {
+            jac: &jac,
+            b: DVector::from_vec(vec![1.0, 2.0, -1.0, 0.5]),
+            terms: vec![
+                term(
+                    0,
+                    vec![(2, 1.0), (0, -0.5)],
+                    vec![vec![(0, 1.0)], vec![(1, 1.0), (3, 0.5)]],
+                ),
+                term(1, vec![(3, 1.0)], vec![vec![(2, 1.0)], vec![(0, -0.3)]]),
+            ],
+            moment_rows: &moment_rows,
+            unreduced: None,
+        };
+        let mut jlu = Factorization::for_size(4);
+        assert!(jlu.factor_jacobian(&jac, false));
+        let criterion = Criterion::Relative(1e-14);
+        let mut ws = Workspace::new(4);
+        prepare(&p, Method::Newton, &mut jlu, &mut ws);
+        let mut on_lambda = DVector::zeros(4);
+        super::super::frictionless(&p, &mut jlu, &mut on_lambda);
+        let a = newton::iterate(&p, criterion, &mut jlu, &mut ws, &mut on_lambda).unwrap();
+        let mut on_f = DVector::zeros(4);
+        let b = newton::iterate_magnitudes(&p, criterion, &mut ws, None, &mut on_f, false).unwrap();
+        assert!(a.iterations >= 3, "a problem that takes a few steps");
+        assert_eq!(a.iterations, b.iterations);
+        assert!((&on_lambda - &on_f).amax() < 1e-12, "{on_lambda} vs {on_f}");
+        assert!(relative_residual(&p, &on_f, &mut ws) <= 1e-14);
+    }
+}
