@@ -307,11 +307,20 @@ impl LoadHistory {
         for (age, s) in slots.iter_mut().enumerate() {
             *s = self.slot(age);
         }
-        // The weights for each number of samples a pair of joints has in common.
+        // The weights for each number of samples a pair of joints has in common: all of them
+        // (the common case) at once, fewer when first needed.
         let mut by_count = [[0.0; HISTORY]; HISTORY + 1];
-        for (c, w) in by_count.iter_mut().enumerate().skip(1).take(len) {
-            *w = weights_at(&self.time, &slots, c, time);
-        }
+        let mut known = [false; HISTORY + 1];
+        by_count[len] = weights_at(&self.time, &slots, len, time);
+        known[len] = true;
+        let times = &self.time;
+        let mut weights = |c: usize| -> [f64; HISTORY] {
+            if !known[c] {
+                by_count[c] = weights_at(times, &slots, c, time);
+                known[c] = true;
+            }
+            by_count[c]
+        };
         let nt = terms.len();
         let p = &mut self.predicted;
         p.magnitude.clear();
@@ -335,7 +344,7 @@ impl LoadHistory {
                 continue;
             }
             // f̂ₖ extrapolated: the first guess.
-            let w = &by_count[count];
+            let w = &weights(count);
             let mut guess = 0.0;
             for i in 0..count {
                 guess += w[i] * recorded[slots[i]].map_or(0.0, |(_, f)| f);
@@ -349,8 +358,9 @@ impl LoadHistory {
         // B̂ₖⱼ over the samples the two joints have in common, with this sample's sign of j. The
         // common case, both with every sample of a full ring, weighs the ring's slots in place.
         let mut by_slot = [0.0; HISTORY];
+        let full = weights(len);
         for (age, &s) in slots.iter().enumerate().take(len) {
-            by_slot[s] = by_count[len][age];
+            by_slot[s] = full[age];
         }
         let jn = self.joints;
         for (k, tk) in terms.iter().enumerate() {
@@ -372,7 +382,7 @@ impl LoadHistory {
                     } else if count == 0 {
                         continue;
                     } else {
-                        let w = &by_count[count];
+                        let w = weights(count);
                         (0..count).map(|i| w[i] * c[slots[i]]).sum()
                     };
                     row[j] = signs[tj.joint] * sum;

@@ -96,6 +96,111 @@ fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> bool {
     true
 }
 
+/// Solves A x = `x` in place as [`solve_small`] does, after scaling the rows and then the
+/// columns of A to unit max-norm (as the dense [`super::Lu`] does), and returns the smallest over
+/// the largest |pivot| of the scaled matrix: a singularity measure that does not depend on the
+/// units of the rows and columns. None where a pivot is zero or not finite. For the t × t
+/// matrix of Newton on the friction magnitudes, whose entries mix moments and forces.
+#[inline(always)]
+pub fn solve_small_equilibrated(a: &mut [f64], x: &mut [f64]) -> Option<f64> {
+    debug_assert!(x.len() <= SMALL_SOLVE_MAX && a.len() == x.len() * x.len());
+    match x.len() {
+        1 => solve_equilibrated::<1>(a, x),
+        2 => solve_equilibrated::<2>(a, x),
+        3 => solve_equilibrated::<3>(a, x),
+        4 => solve_equilibrated::<4>(a, x),
+        _ => None,
+    }
+}
+
+/// [`solve_small_equilibrated`] for M unknowns: R A C y = R x, x = C y.
+#[inline(always)]
+fn solve_equilibrated<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<f64> {
+    let (a, x) = (&mut a[..M * M], &mut x[..M]);
+    let mut rs = [0.0f64; SMALL_SOLVE_MAX];
+    for c in 0..M {
+        for r in 0..M {
+            let v = a[c * M + r].abs();
+            rs[r] = if v > rs[r] { v } else { rs[r] };
+        }
+    }
+    for r in 0..M {
+        rs[r] = if rs[r] > 0.0 { 1.0 / rs[r] } else { 1.0 };
+        x[r] *= rs[r];
+    }
+    let mut cs = [1.0f64; SMALL_SOLVE_MAX];
+    for c in 0..M {
+        let mut m = 0.0f64;
+        for r in 0..M {
+            let v = a[c * M + r] * rs[r];
+            a[c * M + r] = v;
+            m = if v.abs() > m { v.abs() } else { m };
+        }
+        cs[c] = if m > 0.0 { 1.0 / m } else { 1.0 };
+        for r in 0..M {
+            a[c * M + r] *= cs[c];
+        }
+    }
+    let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
+    for i in 0..M {
+        let (mut piv, mut best) = (i, a[i * M + i].abs());
+        for r in 0..M {
+            if r > i {
+                let v = a[i * M + r].abs();
+                if v > best {
+                    piv = r;
+                    best = v;
+                }
+            }
+        }
+        if best.is_nan() || best == 0.0 || best == f64::INFINITY {
+            return None;
+        }
+        pmin = pmin.min(best);
+        pmax = pmax.max(best);
+        if piv != i {
+            for c in 0..M {
+                a.swap(c * M + i, c * M + piv);
+            }
+            x.swap(i, piv);
+        }
+        let inv = 1.0 / a[i * M + i];
+        for r in 0..M {
+            if r > i {
+                a[i * M + r] *= inv;
+            }
+        }
+        for c in 0..M {
+            if c > i {
+                let p = a[c * M + i];
+                for r in 0..M {
+                    if r > i {
+                        a[c * M + r] -= p * a[i * M + r];
+                    }
+                }
+            }
+        }
+        // Forward substitution as the elimination goes (x's rows are swapped with A's).
+        let xi = x[i];
+        for r in 0..M {
+            if r > i {
+                x[r] -= xi * a[i * M + r];
+            }
+        }
+    }
+    for i in (0..M).rev() {
+        let xi = x[i] / a[i * M + i];
+        x[i] = xi;
+        for r in 0..i {
+            x[r] -= xi * a[i * M + r];
+        }
+    }
+    for r in 0..M {
+        x[r] *= cs[r];
+    }
+    Some(pmin / pmax)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,5 +244,47 @@ mod tests {
         }
         let mut singular = [1.0, 2.0, 2.0, 4.0];
         assert!(!solve_small(&mut singular, &mut [1.0, 1.0]));
+    }
+
+    /// The equilibrated small solve solves to round-off and gives the dense `Lu`'s pivot ratio
+    /// (the same scaling and pivoting), whatever the scales of the rows and columns.
+    #[test]
+    fn equilibrated_small_solve_gives_the_dense_pivot_ratio() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for m in 1..=SMALL_SOLVE_MAX {
+            for trial in 0..20 {
+                let a = nalgebra::DMatrix::from_fn(m, m, |i, j| {
+                    next() * 10f64.powi((3 * i + j + trial) as i32 % 7 - 3)
+                });
+                let x = nalgebra::DVector::from_fn(m, |_, _| next());
+                let mut lu = super::super::Lu::new(m);
+                assert!(lu.factor(&a));
+                let (mut factors, mut got) = (a.as_slice().to_vec(), x.as_slice().to_vec());
+                let ratio = solve_small_equilibrated(&mut factors, &mut got).expect("regular");
+                assert!(
+                    (ratio - lu.pivot_ratio).abs() <= 1e-12 * lu.pivot_ratio,
+                    "m = {m}, trial {trial}: {ratio} vs {}",
+                    lu.pivot_ratio
+                );
+                let mut expected = x.clone();
+                lu.solve(&mut expected);
+                let err = (nalgebra::DVector::from_column_slice(&got) - &expected).amax();
+                assert!(
+                    err <= 1e-9 * expected.amax(),
+                    "m = {m}, trial {trial}: {err:e}"
+                );
+            }
+        }
+        let mut singular = [1.0, 2.0, 2.0, 4.0];
+        assert_eq!(
+            solve_small_equilibrated(&mut singular, &mut [1.0, 1.0]),
+            None
+        );
     }
 }

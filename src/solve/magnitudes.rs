@@ -19,7 +19,7 @@
 //! the multipliers, R(λ) in full ([`super::relative_residual`]).
 
 use super::{Evaluated, Problem, MAX_LOAD};
-use crate::linalg::{Factorization, Lu};
+use crate::linalg::{solve_small_equilibrated, Factorization, Lu, SMALL_SOLVE_MAX};
 use nalgebra::{DMatrix, DVector};
 
 /// λ₀, the coupling B and Newton's state on the magnitudes (sized once per number of terms).
@@ -108,10 +108,18 @@ impl Magnitudes {
         pivot_ratio: &mut f64,
     ) -> bool {
         let t = self.f.len();
+        // Column-major t × t: entry (k, j) = δₖⱼ − Σᵣ ∂hₖ/∂yᵣ Bₖᵣⱼ; on the stack (and solved by
+        // the fixed-size elimination) for the usual few terms.
+        let small = t <= SMALL_SOLVE_MAX;
+        let mut fixed = [0.0; SMALL_SOLVE_MAX * SMALL_SOLVE_MAX];
         let lu = self.jacobian.as_mut().expect("prepared");
-        // Column-major t × t: entry (k, j) = δₖⱼ − Σᵣ ∂hₖ/∂yᵣ Bₖᵣⱼ.
-        let c = lu.matrix_mut().as_mut_slice();
-        c.fill(0.0);
+        let c = if small {
+            &mut fixed[..t * t]
+        } else {
+            let c = lu.matrix_mut().as_mut_slice();
+            c.fill(0.0);
+            c
+        };
         for k in 0..t {
             c[k * t + k] = 1.0;
         }
@@ -132,15 +140,25 @@ impl Magnitudes {
                 }
             }
         }
-        let ok = lu.factor_in_place();
-        *pivot_ratio = lu.pivot_ratio;
-        if !ok {
-            return false;
-        }
         for ((s, f), fl) in self.step.iter_mut().zip(&self.f).zip(f_of_lambda) {
             *s = f - fl;
         }
-        lu.solve(&mut self.step);
+        if small {
+            match solve_small_equilibrated(c, &mut self.step.as_mut_slice()[..t]) {
+                Some(ratio) => *pivot_ratio = ratio,
+                None => {
+                    *pivot_ratio = 0.0;
+                    return false;
+                }
+            }
+        } else {
+            let ok = lu.factor_in_place();
+            *pivot_ratio = lu.pivot_ratio;
+            if !ok {
+                return false;
+            }
+            lu.solve(&mut self.step);
+        }
         self.prev.copy_from_slice(&self.f);
         true
     }
