@@ -375,10 +375,11 @@ impl LoadHistory {
                     let count = p.count[k].min(p.count[j]);
                     let c = &pairs[tj.joint * HISTORY..][..HISTORY];
                     let sum = if count == HISTORY {
-                        by_slot[0] * c[0]
-                            + by_slot[1] * c[1]
-                            + by_slot[2] * c[2]
-                            + by_slot[3] * c[3]
+                        let mut sum = 0.0;
+                        for s in 0..HISTORY {
+                            sum += by_slot[s] * c[s];
+                        }
+                        sum
                     } else if count == 0 {
                         continue;
                     } else {

@@ -37,7 +37,7 @@ pub struct Magnitudes {
     prev: Vec<f64>,
     /// F(f), then Newton's step (I − ∇h B)⁻¹F.
     step: DVector<f64>,
-    /// LU of I − ∇h B.
+    /// LU of I − ∇h B beyond [`SMALL_SOLVE_MAX`] terms (fewer are solved on the stack).
     jacobian: Option<Lu>,
 }
 
@@ -48,10 +48,14 @@ impl Magnitudes {
         if self.lambda0.len() != n {
             self.lambda0 = DVector::zeros(n);
         }
-        if self.f.len() != t {
-            self.f = vec![0.0; t];
-            self.prev = vec![0.0; t];
+        // Sized to the terms without giving back storage (a joint at rest adds a term to the
+        // friction-range problems of a sample, and the next sample drops it again).
+        self.f.resize(t, 0.0);
+        self.prev.resize(t, 0.0);
+        if self.step.len() != t {
             self.step = DVector::zeros(t);
+        }
+        if t > SMALL_SOLVE_MAX && self.jacobian.as_ref().is_none_or(|lu| lu.dim() != t) {
             self.jacobian = Some(Lu::new(t));
         }
         self.lambda0.copy_from(&p.b);
@@ -112,10 +116,10 @@ impl Magnitudes {
         // the fixed-size elimination) for the usual few terms.
         let small = t <= SMALL_SOLVE_MAX;
         let mut fixed = [0.0; SMALL_SOLVE_MAX * SMALL_SOLVE_MAX];
-        let lu = self.jacobian.as_mut().expect("prepared");
         let c = if small {
             &mut fixed[..t * t]
         } else {
+            let lu = self.jacobian.as_mut().expect("prepared");
             let c = lu.matrix_mut().as_mut_slice();
             c.fill(0.0);
             c
@@ -152,6 +156,7 @@ impl Magnitudes {
                 }
             }
         } else {
+            let lu = self.jacobian.as_mut().expect("prepared");
             let ok = lu.factor_in_place();
             *pivot_ratio = lu.pivot_ratio;
             if !ok {
