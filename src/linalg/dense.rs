@@ -33,6 +33,32 @@ macro_rules! with_size {
     };
 }
 
+/// `for $k in 0..$n $body`, written out as one block per k with k a literal when n ≤ 12, so that
+/// inside a kernel inlined with a literal n (see [`with_size!`]) every inner loop `k + 1..n` of
+/// the elimination has constant bounds too and unrolls: callgrind showed the short
+/// variable-length loops' counters and vector prologues (`range.rs`) at a third of the
+/// factorisation's instructions, and n = 9 went from 3.1k to 1.9k instructions a factorisation.
+/// The same steps in the same order as the loop, so the same results bit for bit; larger n take
+/// the loop. (The solve kernels gained nothing from it: their loops are one level deep.)
+macro_rules! unroll {
+    (for $k:ident in 0..$n:expr => $body:block) => {{
+        let n: usize = $n;
+        if n <= 12 {
+            unroll!(@each $k n $body; 0 1 2 3 4 5 6 7 8 9 10 11);
+        } else {
+            for $k in 0..n $body
+        }
+    }};
+    (@each $k:ident $n:ident $body:block; $($i:literal)*) => {
+        $(
+            if $i < $n {
+                let $k: usize = $i;
+                $body
+            }
+        )*
+    };
+}
+
 /// What a solve kernel reads (factors, row permutation, row and column scales) and its scratch.
 type KernelParts<'a> = (&'a [f64], &'a [usize], &'a [f64], &'a [f64], &'a mut [f64]);
 
@@ -181,7 +207,7 @@ fn factor_kernel(
         *p = k;
     }
     let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
-    for k in 0..n {
+    unroll!(for k in 0..n => {
         // Pivot: the largest entry of column k at or below the diagonal.
         let (mut piv, mut best) = (k, a[k * n + k].abs());
         for i in k + 1..n {
@@ -215,7 +241,7 @@ fn factor_kernel(
                 }
             }
         }
-    }
+    });
     Some(pmin / pmax)
 }
 
@@ -388,6 +414,37 @@ mod tests {
             let b = DVector::from_column_slice(&many[4 * k..4 * k + 4]);
             assert!((back - b).amax() < 1e-9, "right-hand side {k}");
         }
+    }
+
+    #[test]
+    fn unrolled_elimination_factors_as_the_loop_does() {
+        // n = 9 takes the unrolled steps, n = 13 the loop. With A in the leading block of
+        // diag(A, I₄) the loop runs A's steps on A's entries (the identity rows have zeros in A's
+        // columns, so they never pivot, and their unit row maxima leave A's scales alone).
+        let a = DMatrix::from_fn(9, 9, |i, j| {
+            let x = ((i * 7 + j * 3) as f64 * 0.37).sin();
+            if (i + 2 * j) % 3 == 0 {
+                0.0
+            } else {
+                x * 10f64.powi((i % 3) as i32)
+            }
+        });
+        let mut big = DMatrix::identity(13, 13);
+        big.view_mut((0, 0), (9, 9)).copy_from(&a);
+        let (mut small_lu, mut big_lu) = (Lu::new(9), Lu::new(13));
+        assert!(small_lu.factor(&a) && big_lu.factor(&big));
+        for j in 0..9 {
+            for i in 0..9 {
+                assert_eq!(
+                    small_lu.lu[(i, j)].to_bits(),
+                    big_lu.lu[(i, j)].to_bits(),
+                    "factor entry ({i}, {j})"
+                );
+            }
+        }
+        assert_eq!(small_lu.perm[..], big_lu.perm[..9]);
+        assert_eq!(small_lu.row_scale[..], big_lu.row_scale[..9]);
+        assert_eq!(small_lu.col_scale[..], big_lu.col_scale[..9]);
     }
 
     #[test]
