@@ -5,6 +5,7 @@
 //! nalgebra's LU consumes its matrix and has no transposed solve, hence this helper. The matrix is
 //! stored column-major, so the elimination runs over contiguous columns.
 
+use crate::constraints::Jacobian;
 use nalgebra::{DMatrix, DVector};
 
 /// Calls `kernel(n, args…)` with `n` a literal for the small sizes of the hot loop (a planar
@@ -105,6 +106,24 @@ impl Lu {
         &mut self.lu
     }
 
+    /// Factorises the square sparse `jac` (φ_q): its entries are scattered straight into the
+    /// storage by a kernel compiled for the size (the fill unrolled, the column-major offsets
+    /// `c·n + r` with a constant n) rather than through [`Jacobian::to_dense`], whose general
+    /// loop cost a third as much as the factorisation itself (callgrind, n = 9: 0.7k of 2.6k a
+    /// sample). The same sums in the same order, so the same matrix; then
+    /// [`Self::factor_in_place`].
+    pub fn factor_jacobian(&mut self, jac: &Jacobian) -> bool {
+        let n = self.dim();
+        assert_eq!(
+            (jac.nrows(), jac.ncols),
+            (n, n),
+            "a square φ_q of the LU's size"
+        );
+        let a = self.lu.as_mut_slice();
+        with_size!(n, scatter_kernel(a, &jac.row_ptr, &jac.col, &jac.val));
+        self.factor_in_place()
+    }
+
     /// Factorises the matrix written through [`Self::matrix_mut`]. Rows and columns are first
     /// scaled to unit max-norm so that the pivot ratio does not depend on units; returns false for
     /// an exactly singular matrix.
@@ -161,6 +180,20 @@ impl Lu {
             n,
             solve_transpose_kernel(a, perm, rs, cs, tmp, b.as_mut_slice())
         );
+    }
+}
+
+/// a ← the n × n matrix of the compressed rows (`row_ptr`, `col`, `val`), column-major, repeated
+/// entries added in the rows' order (as [`Jacobian::to_dense`] does).
+#[inline(always)]
+fn scatter_kernel(n: usize, a: &mut [f64], row_ptr: &[usize], col: &[usize], val: &[f64]) {
+    let a = &mut a[..n * n];
+    a.fill(0.0);
+    for (r, bounds) in row_ptr[..=n].windows(2).enumerate() {
+        let (b, e) = (bounds[0], bounds[1]);
+        for (&c, &v) in col[b..e].iter().zip(&val[b..e]) {
+            a[c * n + r] += v;
+        }
     }
 }
 

@@ -47,10 +47,10 @@ impl Factorization {
             Factorization::Dense(lu) => {
                 if transpose {
                     jac.to_dense_transpose(lu.matrix_mut());
+                    lu.factor_in_place()
                 } else {
-                    jac.to_dense(lu.matrix_mut());
+                    lu.factor_jacobian(jac)
                 }
-                lu.factor_in_place()
             }
             Factorization::Sparse(lu) => {
                 lu.clear();
