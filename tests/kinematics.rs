@@ -252,3 +252,34 @@ fn paired_pin_rows_evaluate_as_the_rows_one_at_a_time() {
         }
     }
 }
+
+/// The position solve's last chord step evaluates φ_q together with φ when it expects to converge,
+/// and the factorisation at the solution then uses that φ_q: it must be the one at the solution.
+/// After every sample of the shipped slider-crank (two chord steps a sample, the second with φ_q)
+/// the evaluation left behind equals a fresh one at the solved q, bit for bit, and φ there is at
+/// the drive targets.
+#[test]
+fn the_jacobian_left_by_a_position_solve_is_the_one_at_the_solution() {
+    let mech = tribo::urdf::read_urdf(std::path::Path::new("robots/slider_crank.urdf")).unwrap();
+    let scenario =
+        tribo::scenario::read::read_scenario(std::path::Path::new("robots/slider_crank.json"))
+            .unwrap();
+    let s = Scene::new(mech, &scenario, ModelChoice::Auto).unwrap();
+    let mut a = Analysis::new(&s);
+    let model = s.model.as_ref();
+    let mut fresh = tribo::constraints::ConstraintEval::new(model.m(), model.nv());
+    for k in 0..s.schedule.samples.len() {
+        a.sample(k, &Options::default()).expect("sample solves");
+        let zero = vec![0.0; model.nv()];
+        model.eval(a.kin.q.as_slice(), &zero, &mut fresh);
+        let (left, new) = (&a.kin.eval.jac, &fresh.jac);
+        assert_eq!(left.col, new.col, "sample {k}: the pattern");
+        let same = left
+            .val
+            .iter()
+            .zip(&new.val)
+            .all(|(x, y)| x.to_bits() == y.to_bits());
+        assert!(same, "sample {k}: φ_q {:?} against {:?}", left.val, new.val);
+        assert_eq!(a.kin.eval.phi, fresh.phi, "sample {k}: φ");
+    }
+}

@@ -125,6 +125,17 @@ const POSITION_TOL: f64 = 1e-13;
 const MAX_CHORD: usize = 4;
 /// A chord step must cut the residual by this factor at least, or Newton takes over.
 const CHORD_CONTRACTION: f64 = 0.1;
+/// A chord step from a residual at most this many times [`POSITION_TOL`] is expected to reach
+/// it, and evaluates φ_q with φ (see `chord_steps`). On the shipped slider-crank a chord step cuts
+/// the residual 100- to 1000-fold: from about 2e-9 (a prediction) it does not converge, from
+/// about 1e-11 (one step later) it does.
+const CHORD_EXPECTED: f64 = 1e3;
+/// φ and φ_q together: the evaluation of a chord step that is expected to converge.
+const PHI_AND_JACOBIAN: EvalParts = EvalParts {
+    phi: true,
+    jacobian: true,
+    bias: false,
+};
 
 impl Kinematics {
     /// Scratch for `model`, starting at its URDF configuration `q0`.
@@ -285,21 +296,27 @@ impl Kinematics {
         self.eval_at_q(model, EvalParts::PHI);
         let mut res = self.scaled_residual(model, targets);
         self.correction = 0.0;
-        let first = if chord {
+        let (first, mut jacobian_at_q) = if chord {
             self.chord_steps(model, targets, &mut res)
         } else {
-            0
+            (0, false)
         };
         // After a full step that cut the residual by 1e3 or more, the next step reuses the LU (a
         // chord step: the Jacobian has hardly changed); the converged configuration always gets
         // its own factorisation, which the rates need.
         let mut reuse = false;
         for it in first..MAX_NEWTON {
+            // (Only where the chord steps stopped: the Newton steps below move `q`.)
             if res <= POSITION_TOL {
-                self.factor_at_q(model)?;
+                if std::mem::take(&mut jacobian_at_q) {
+                    self.factor()?;
+                } else {
+                    self.factor_at_q(model)?;
+                }
                 self.lu_at_solution = true;
                 return Ok(it);
             }
+            jacobian_at_q = false;
             if !reuse {
                 self.factor_at_q(model)?;
             }
@@ -340,8 +357,19 @@ impl Kinematics {
     /// stale factorisation, a long move, a singular position near) is undone, and Newton goes on
     /// from where the chord steps got to; the solution they reach is the same, φ(q) = target to
     /// the tolerance, and it gets its own factorisation.
-    fn chord_steps(&mut self, model: &dyn Model, targets: &DriveTargets, res: &mut f64) -> usize {
+    ///
+    /// A step expected to converge ([`CHORD_EXPECTED`]) evaluates φ_q with φ, as the solution's
+    /// factorisation will need it: one evaluation of the body states and one walk of the rows
+    /// less a sample, at the price of an unused φ_q where the expectation fails. Also returns
+    /// whether φ_q is so evaluated at the final `q`.
+    fn chord_steps(
+        &mut self,
+        model: &dyn Model,
+        targets: &DriveTargets,
+        res: &mut f64,
+    ) -> (usize, bool) {
         let mut taken = 0;
+        let mut jacobian_at_q = false;
         while *res > POSITION_TOL && taken < MAX_CHORD {
             self.residual_into_step(model, targets);
             self.solve_rows_from_step();
@@ -352,18 +380,27 @@ impl Kinematics {
             }
             copy(&mut self.q_old, &self.q);
             model.integrate(self.q.as_mut_slice(), self.dq.as_slice(), -1.0);
-            self.eval_at_q(model, EvalParts::PHI);
+            jacobian_at_q = *res <= CHORD_EXPECTED * POSITION_TOL;
+            self.eval_at_q(
+                model,
+                if jacobian_at_q {
+                    PHI_AND_JACOBIAN
+                } else {
+                    EvalParts::PHI
+                },
+            );
             let new_res = self.scaled_residual(model, targets);
             if new_res.is_nan() || new_res > CHORD_CONTRACTION * *res {
                 self.q.copy_from(&self.q_old);
                 self.eval_at_q(model, EvalParts::PHI);
+                jacobian_at_q = false;
                 break;
             }
             self.correction += 0.5 * biggest;
             *res = new_res;
             taken += 1;
         }
-        taken
+        (taken, jacobian_at_q)
     }
 
     /// The largest component of the step `dq` over its limit: 0.5 rad in any angle, half the
@@ -440,7 +477,9 @@ impl Kinematics {
     pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
         let ratio = dt / self.dt_before;
         if self.dt_before > 0.0 && model.positions_are_vectors() && (0.5..=2.0).contains(&ratio) {
-            self.predict_quintic(dt);
+            let moved = self.predict_quintic(dt);
+            self.dt_before = dt;
+            return moved * dt.abs();
         } else {
             self.dq.copy_from(&self.v);
             self.dq.axpy(0.5 * dt, &self.vdot, 1.0);
@@ -466,24 +505,30 @@ impl Kinematics {
     /// ah²/2), R₁ = v_b − (v + ah), R₂ = a_b − a, the three conditions at h are y₃ + y₄ + y₅ = R₀,
     /// 3y₃ + 4y₄ + 5y₅ = R₁h, 6y₃ + 12y₄ + 20y₅ = R₂h², and the terms at τ = dt are Σ yₖ (dt/h)ᵏ.
     ///
-    /// One pass over the coordinates (positions are vectors here, nq = nv), without index
-    /// checks: it runs at every sample.
-    fn predict_quintic(&mut self, dt: f64) {
+    /// One pass over the coordinates (positions are vectors here, nq = nv, and
+    /// [`Model::integrate`] is plain addition), without index checks: it runs at every sample.
+    /// The same pass moves `q` by dt·dq and returns [`Self::scaled_norm`] of `dq`, the same
+    /// arithmetic as the integration and the norm after it.
+    fn predict_quintic(&mut self, dt: f64) -> f64 {
         let h = -self.dt_before;
         let r = dt / h;
         let (r3, r4, r5) = (r * r * r, r * r * r * r, r * r * r * r * r);
         // (Over slices: the matrix iterators of a DVector cost more than the arithmetic here.)
+        let l = self.length_scale;
+        let mut norm = 0.0f64;
         let coordinates = self
             .q
-            .as_slice()
-            .iter()
+            .as_mut_slice()
+            .iter_mut()
             .zip(self.v.as_slice())
             .zip(self.vdot.as_slice())
             .zip(self.q_before.as_mut_slice())
             .zip(self.v_before.as_mut_slice())
             .zip(self.vdot_before.as_mut_slice())
-            .zip(self.dq.as_mut_slice());
-        for ((((((&q, &v), &a), qb), vb), ab), dq) in coordinates {
+            .zip(self.dq.as_mut_slice())
+            .zip(&self.angular_velocities);
+        for (((((((qi, &v), &a), qb), vb), ab), dq), &angular) in coordinates {
+            let q = *qi;
             // v + (dt/2)·a, as `axpy` adds it.
             let mut d = 0.5 * dt * a + v;
             let r0 = *qb - (q + v * h + 0.5 * a * h * h);
@@ -495,7 +540,10 @@ impl Kinematics {
             d += (y3 * r3 + y4 * r4 + y5 * r5) / dt;
             *dq = d;
             (*qb, *vb, *ab) = (q, v, a);
+            *qi += dt * d;
+            norm = norm.max(if angular { d.abs() } else { d.abs() / l });
         }
+        norm
     }
 
     /// Drops the acceleration history of [`Self::predict`]'s third-order term: the next prediction
