@@ -366,6 +366,31 @@ impl<'a> Pin<'a> {
         }
     }
 
+    /// [`Self::values`] into `phi` and [`Self::jacobian_into`] together, from one product A·s a
+    /// body (the same products as the two compute apart, so the same values bit for bit): a
+    /// chord step that expects to converge asks for φ and φ_q at once.
+    #[inline(always)]
+    pub fn values_and_jacobian_into(&self, phi: &mut [f64], out: &mut [f64], at: &mut usize) {
+        let (asj, asi) = (self.bj.a * self.sj, self.bi.a * self.si);
+        let d = (self.bj.r + asj) - (self.bi.r + asi);
+        let (mut x, mut y) = (0.0, 0.0);
+        x += 1.0 * d[0];
+        y += 1.0 * d[1];
+        phi[..2].copy_from_slice(&[x, y]);
+        let c = 1.0;
+        let (dj, di) = (perp(asj), perp(asi));
+        for e in [Vector2::x(), Vector2::y()] {
+            let mut put = |b: BodyRef, dr: Vector2<f64>, dphi: f64| {
+                if b.is_some() {
+                    out[*at..*at + 3].copy_from_slice(&[dr.x, dr.y, dphi]);
+                    *at += 3;
+                }
+            };
+            put(self.j, e * c, c * e.dot(&dj));
+            put(self.i, -e * c, -c * e.dot(&di));
+        }
+    }
+
     /// φ̇_q q̇ of the x and y rows, as [`Row::bias_into`] gives them one at a time.
     #[inline(always)]
     pub fn biases(&self) -> [f64; 2] {

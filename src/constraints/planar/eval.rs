@@ -293,7 +293,22 @@ impl Model for PlanarModel {
         }
         let by_plan = RowBlock::rows(&self.plan) == self.rows.len();
         let rows = &self.rows;
-        if parts.phi {
+        if parts.phi && parts.jacobian {
+            // Together, in one walk of the rows: a pin's two rows share their products.
+            self.jacobian_pattern(&mut out.jac);
+            let mut both = (out.phi.as_mut_slice(), out.jac.val.as_mut_slice(), 0);
+            self.visit_rows(
+                by_plan,
+                &states,
+                &mut both,
+                |(phi, val, at), r, pin| pin.values_and_jacobian_into(&mut phi[r..], val, at),
+                |(phi, val, at), r| {
+                    phi[r] = Self::row_value(&rows[r], &states);
+                    rows[r].jacobian_into(&states, 1.0, val, at);
+                },
+            );
+            assert_eq!(both.2, out.jac.val.len(), "the rows' pattern");
+        } else if parts.phi {
             self.visit_rows(
                 by_plan,
                 &states,
@@ -302,7 +317,7 @@ impl Model for PlanarModel {
                 |phi, r| phi[r] = Self::row_value(&rows[r], &states),
             );
         }
-        if parts.jacobian {
+        if parts.jacobian && !parts.phi {
             self.jacobian_pattern(&mut out.jac);
             let mut val = (out.jac.val.as_mut_slice(), 0);
             self.visit_rows(
