@@ -245,9 +245,15 @@ impl Kinematics {
         Ok(())
     }
 
-    /// Solves φ_q x = `self.step` (m rows; least squares when redundant) into `self.dq`.
+    /// Solves φ_q x = `self.step` (m rows; least squares when redundant) into `self.dq`,
+    /// consuming `step`: with as many rows as velocities the two buffers trade places rather than
+    /// copy (four times a sample), and `step` is left holding whatever `dq` held. Every caller
+    /// writes `step` in full before the next solve.
     fn solve_rows_from_step(&mut self) {
         match &self.reduction {
+            None if self.step.len() == self.dq.len() => {
+                std::mem::swap(&mut self.dq, &mut self.step)
+            }
             None => copy(&mut self.dq, &self.step),
             Some(red) => red.q.tr_mul_to(&self.step, &mut self.dq),
         }
@@ -348,7 +354,8 @@ impl Kinematics {
         Err(AssemblyFailure::NoConvergence { residual: res })
     }
 
-    /// Chord steps from `q` with the factorisation of φ_q at the last solution, while each cuts
+    /// Chord steps from `q`, whose `res` [`Self::scaled_residual`] has just computed, with the
+    /// factorisation of φ_q at the last solution, while each cuts
     /// the residual `res` by [`CHORD_CONTRACTION`] or more, at most [`MAX_CHORD`] of them; returns
     /// how many were taken. Along a trajectory the last solution is one sample back and its φ_q
     /// is close to the one here: on the shipped slider-crank a chord step cuts the residual of the
@@ -370,8 +377,9 @@ impl Kinematics {
     ) -> (usize, bool) {
         let mut taken = 0;
         let mut jacobian_at_q = false;
+        // `step` holds φ − target at `q`: [`Self::scaled_residual`] left it there, before the
+        // first step (in the caller) and after each step taken.
         while *res > POSITION_TOL && taken < MAX_CHORD {
-            self.residual_into_step(model, targets);
             self.solve_rows_from_step();
             let biggest = self.step_over_limit();
             // (NaN included: a broken factorisation.)
@@ -445,7 +453,8 @@ impl Kinematics {
             self.step[d.row] = *v;
         }
         self.solve_rows_from_step();
-        copy(&mut self.v, &self.dq);
+        // (Trading buffers: `dq` is scratch.)
+        std::mem::swap(&mut self.v, &mut self.dq);
         model.eval_parts(
             self.q.as_slice(),
             self.v.as_slice(),
@@ -464,7 +473,7 @@ impl Kinematics {
             self.step[d.row] += *a;
         }
         self.solve_rows_from_step();
-        copy(&mut self.vdot, &self.dq);
+        std::mem::swap(&mut self.vdot, &mut self.dq);
     }
 
     /// Taylor prediction of the next configuration, `dt` later, so that the position solve
