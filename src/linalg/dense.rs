@@ -5,6 +5,7 @@
 //! nalgebra's LU consumes its matrix and has no transposed solve, hence this helper. The matrix is
 //! stored column-major, so the elimination runs over contiguous columns.
 
+use crate::constraints::Jacobian;
 use nalgebra::{DMatrix, DVector};
 
 /// Calls `kernel(n, args…)` with `n` a literal for the small sizes of the hot loop (a planar
@@ -30,6 +31,32 @@ macro_rules! with_size {
             12 => $kernel(12, $($arg),*),
             n => $kernel(n, $($arg),*),
         }
+    };
+}
+
+/// `for $k in 0..$n $body`, written out as one block per k with k a literal when n ≤ 12, so that
+/// inside a kernel inlined with a literal n (see [`with_size!`]) every inner loop `k + 1..n` of
+/// the elimination has constant bounds too and unrolls: callgrind showed the short
+/// variable-length loops' counters and vector prologues (`range.rs`) at a third of the
+/// factorisation's instructions, and n = 9 went from 3.1k to 1.9k instructions a factorisation.
+/// The same steps in the same order as the loop, so the same results bit for bit; larger n take
+/// the loop. (The solve kernels gained nothing from it: their loops are one level deep.)
+macro_rules! unroll {
+    (for $k:ident in 0..$n:expr => $body:block) => {{
+        let n: usize = $n;
+        if n <= 12 {
+            unroll!(@each $k n $body; 0 1 2 3 4 5 6 7 8 9 10 11);
+        } else {
+            for $k in 0..n $body
+        }
+    }};
+    (@each $k:ident $n:ident $body:block; $($i:literal)*) => {
+        $(
+            if $i < $n {
+                let $k: usize = $i;
+                $body
+            }
+        )*
     };
 }
 
@@ -77,6 +104,24 @@ impl Lu {
     /// The matrix to fill before [`Self::factor_in_place`] (avoids a copy).
     pub fn matrix_mut(&mut self) -> &mut DMatrix<f64> {
         &mut self.lu
+    }
+
+    /// Factorises the square sparse `jac` (φ_q): its entries are scattered straight into the
+    /// storage by a kernel compiled for the size (the fill unrolled, the column-major offsets
+    /// `c·n + r` with a constant n) rather than through [`Jacobian::to_dense`], whose general
+    /// loop cost a third as much as the factorisation itself (callgrind, n = 9: 0.7k of 2.6k a
+    /// sample). The same sums in the same order, so the same matrix; then
+    /// [`Self::factor_in_place`].
+    pub fn factor_jacobian(&mut self, jac: &Jacobian) -> bool {
+        let n = self.dim();
+        assert_eq!(
+            (jac.nrows(), jac.ncols),
+            (n, n),
+            "a square φ_q of the LU's size"
+        );
+        let a = self.lu.as_mut_slice();
+        with_size!(n, scatter_kernel(a, &jac.row_ptr, &jac.col, &jac.val));
+        self.factor_in_place()
     }
 
     /// Factorises the matrix written through [`Self::matrix_mut`]. Rows and columns are first
@@ -138,6 +183,20 @@ impl Lu {
     }
 }
 
+/// a ← the n × n matrix of the compressed rows (`row_ptr`, `col`, `val`), column-major, repeated
+/// entries added in the rows' order (as [`Jacobian::to_dense`] does).
+#[inline(always)]
+fn scatter_kernel(n: usize, a: &mut [f64], row_ptr: &[usize], col: &[usize], val: &[f64]) {
+    let a = &mut a[..n * n];
+    a.fill(0.0);
+    for (r, bounds) in row_ptr[..=n].windows(2).enumerate() {
+        let (b, e) = (bounds[0], bounds[1]);
+        for (&c, &v) in col[b..e].iter().zip(&val[b..e]) {
+            a[c * n + r] += v;
+        }
+    }
+}
+
 /// Equilibrates the column-major n × n `a` (rows, then columns, to unit max-norm; the scales into
 /// `rs` and `cs`) and factorises it in place, P·R·A·C = L·U with partial pivoting (the row order in
 /// `perm`). Some(smallest / largest |pivot|), None for an exactly singular (or non-finite) matrix.
@@ -181,7 +240,7 @@ fn factor_kernel(
         *p = k;
     }
     let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
-    for k in 0..n {
+    unroll!(for k in 0..n => {
         // Pivot: the largest entry of column k at or below the diagonal.
         let (mut piv, mut best) = (k, a[k * n + k].abs());
         for i in k + 1..n {
@@ -215,7 +274,7 @@ fn factor_kernel(
                 }
             }
         }
-    }
+    });
     Some(pmin / pmax)
 }
 
@@ -388,6 +447,37 @@ mod tests {
             let b = DVector::from_column_slice(&many[4 * k..4 * k + 4]);
             assert!((back - b).amax() < 1e-9, "right-hand side {k}");
         }
+    }
+
+    #[test]
+    fn unrolled_elimination_factors_as_the_loop_does() {
+        // n = 9 takes the unrolled steps, n = 13 the loop. With A in the leading block of
+        // diag(A, I₄) the loop runs A's steps on A's entries (the identity rows have zeros in A's
+        // columns, so they never pivot, and their unit row maxima leave A's scales alone).
+        let a = DMatrix::from_fn(9, 9, |i, j| {
+            let x = ((i * 7 + j * 3) as f64 * 0.37).sin();
+            if (i + 2 * j) % 3 == 0 {
+                0.0
+            } else {
+                x * 10f64.powi((i % 3) as i32)
+            }
+        });
+        let mut big = DMatrix::identity(13, 13);
+        big.view_mut((0, 0), (9, 9)).copy_from(&a);
+        let (mut small_lu, mut big_lu) = (Lu::new(9), Lu::new(13));
+        assert!(small_lu.factor(&a) && big_lu.factor(&big));
+        for j in 0..9 {
+            for i in 0..9 {
+                assert_eq!(
+                    small_lu.lu[(i, j)].to_bits(),
+                    big_lu.lu[(i, j)].to_bits(),
+                    "factor entry ({i}, {j})"
+                );
+            }
+        }
+        assert_eq!(small_lu.perm[..], big_lu.perm[..9]);
+        assert_eq!(small_lu.row_scale[..], big_lu.row_scale[..9]);
+        assert_eq!(small_lu.col_scale[..], big_lu.col_scale[..9]);
     }
 
     #[test]
