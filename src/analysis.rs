@@ -4,19 +4,19 @@
 //! the kinematic state, the factorisations and the multiplier history used for warm starts, so
 //! that a sample reuses what the previous one computed.
 
-use crate::constraints::{FrictionGeometry, Model};
+use crate::constraints::Model;
 use crate::error::{Error, Result};
-use crate::friction;
 use crate::kinematics::{AssemblyFailure, DriveTargets, Kinematics};
 use crate::model::JointKind;
 use crate::report::{Dynamics, JointResult, LinkState, Report, Step, Summary};
-use crate::scenario::TableAxis;
-use crate::scene::{AppliedLoad, ForceKind, Scene, Warning};
+use crate::scene::{Scene, Warning};
 use crate::solve::{self, Criterion, Failure, FrictionTerm, Method, Problem};
+use equations::Equations;
 use nalgebra::DVector;
 use std::time::Instant;
 use warm_start::LoadHistory;
 
+mod equations;
 mod warm_start;
 
 /// How to analyse.
@@ -76,40 +76,6 @@ pub struct SampleResult {
     pub frictionless_efforts: Vec<f64>,
     /// For joints at rest (sign(0) = 0): the range [min, max] of friction the sample admits.
     pub friction_range: Vec<Option<[f64; 2]>>,
-}
-
-/// The equations of one sample, as [`Analysis::equations`] builds them.
-struct Equations {
-    /// Qᵉ + Q* − M v̇ with the load-independent friction.
-    b: DVector<f64>,
-    /// The same without any friction.
-    b_frictionless: DVector<f64>,
-    /// One term per joint with load-dependent friction and a non-zero relative velocity.
-    terms: Vec<FrictionTerm>,
-    /// Joints with load-dependent friction at rest (sign(0) = 0): their terms with the unsigned
-    /// direction, for the range of friction the sample admits.
-    resting: Vec<FrictionTerm>,
-    relative_velocity: Vec<f64>,
-    signs: Vec<f64>,
-    /// Scratch for one joint's friction geometry.
-    unit: FrictionGeometry,
-    /// Terms not used by this sample, kept with their storage for the next.
-    spare_terms: Vec<FrictionTerm>,
-}
-
-impl Equations {
-    fn empty() -> Self {
-        Self {
-            b: DVector::zeros(0),
-            b_frictionless: DVector::zeros(0),
-            terms: Vec::new(),
-            resting: Vec::new(),
-            relative_velocity: Vec::new(),
-            signs: Vec::new(),
-            unit: FrictionGeometry::default(),
-            spare_terms: Vec::new(),
-        }
-    }
 }
 
 /// Buffers of the hot loop, reused from one sample to the next so that a sample allocates nothing
@@ -221,7 +187,7 @@ impl<'s> Analysis<'s> {
                 .collect(),
             method: Method::Newton,
             scratch: Scratch {
-                equations: Equations::empty(),
+                equations: Equations::default(),
                 saved: (
                     DVector::zeros(model.nq()),
                     DVector::zeros(model.nv()),
@@ -461,9 +427,11 @@ impl<'s> Analysis<'s> {
     /// rest). On failure `out` holds no meaningful values.
     pub fn sample_into(&mut self, k: usize, opts: &Options, out: &mut SampleResult) -> Result<()> {
         let (q, v, vdot) = &mut self.scratch.saved;
-        q.copy_from(&self.kin.q);
-        v.copy_from(&self.kin.v);
-        vdot.copy_from(&self.kin.vdot);
+        // Slice copies: nalgebra's `copy_from` walks the entries one by one.
+        q.as_mut_slice().copy_from_slice(self.kin.q.as_slice());
+        v.as_mut_slice().copy_from_slice(self.kin.v.as_slice());
+        vdot.as_mut_slice()
+            .copy_from_slice(self.kin.vdot.as_slice());
         match self.solve_sample(k, opts, out) {
             Ok(()) => {
                 self.last_solved = Some(k);
@@ -488,18 +456,24 @@ impl<'s> Analysis<'s> {
         let time = self.scene.schedule.samples[k].time;
         let mut flags = std::mem::take(&mut out.flags);
         flags.clear();
-        let mut spare = std::mem::replace(&mut self.scratch.equations, Equations::empty());
-        spare.relative_velocity = std::mem::take(&mut out.relative_velocity);
-        let Equations {
-            b,
-            b_frictionless,
-            terms,
-            resting,
-            relative_velocity,
-            signs,
-            unit,
-            spare_terms,
-        } = self.equations(k, &mut flags, spare);
+        let eq = &mut self.scratch.equations;
+        eq.applied_forces(self.scene, &self.kin, k);
+        // Without any friction: the loads alone (differs from the warm start's λ by the damping and
+        // constant friction of `<dynamics>`), solved with φ_q's LU before the friction goes into b.
+        let pure = &mut self.scratch.pure;
+        if pure.len() != eq.b.len() {
+            *pure = DVector::zeros(eq.b.len());
+        }
+        pure.as_mut_slice().copy_from_slice(eq.b.as_slice());
+        self.kin.lu.solve_transpose(pure);
+        eq.friction(
+            self.scene,
+            &self.kin,
+            &mut flags,
+            &mut out.relative_velocity,
+        );
+        let (b, terms) = (std::mem::take(&mut eq.b), std::mem::take(&mut eq.terms));
+        let resting = std::mem::take(&mut eq.resting);
         // With redundant constraints the unknowns are μ with λ = Qμ (see `kinematics::Reduction`).
         let jac = match &self.kin.reduction {
             None => &self.kin.eval.jac,
@@ -605,18 +579,21 @@ impl<'s> Analysis<'s> {
         if self.kin.lu.pivot_ratio() < NEAR_SINGULAR {
             flags.push("near_singular_position".to_string());
         }
-        if !lambda.iter().all(|v| v.is_finite()) {
+        if !lambda.as_slice().iter().all(|v| v.is_finite()) {
             return Err(Error::NoSolution {
                 sample: k,
                 message: format!("{}: the solution is not finite", self.describe(k)),
             });
         }
         // Friction per joint, from the converged multipliers.
-        let mut friction = std::mem::take(&mut out.friction);
-        friction.clear();
-        friction.resize(self.scene.mechanism.joints.len(), 0.0);
+        let nj = self.scene.mechanism.joints.len();
+        let signs = &self.scratch.equations.signs;
+        let friction = &mut out.friction;
+        if friction.len() != nj {
+            friction.resize(nj, 0.0);
+        }
         for (j, f) in self.scene.friction.iter().enumerate() {
-            friction[j] = signs[j] * f.constant - f.damping * relative_velocity[j];
+            friction[j] = signs[j] * f.constant - f.damping * out.relative_velocity[j];
         }
         // hₖ at the solution: the solve's last residual evaluation when it was at this λ.
         let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
@@ -630,9 +607,13 @@ impl<'s> Analysis<'s> {
         }
         // At a reversal (sign(0) = 0) Coulomb's law allows any friction up to its magnitude: the
         // range is bounded by the solutions with the friction of that joint fully on either side.
-        let mut friction_range = std::mem::take(&mut out.friction_range);
-        friction_range.clear();
-        friction_range.resize(self.scene.mechanism.joints.len(), None);
+        let friction_range = &mut out.friction_range;
+        if friction_range.len() == nj {
+            friction_range.fill(None);
+        } else {
+            friction_range.clear();
+            friction_range.resize(nj, None);
+        }
         // The problems are written over buffers kept from the last such sample (a clone of the
         // problem and its terms was some thirty allocations a solve).
         let (mut terms, mut b, mut l) = std::mem::replace(
@@ -692,23 +673,20 @@ impl<'s> Analysis<'s> {
             evaluated,
             sensitivity,
         );
-        // Without any friction: the loads alone (differs from the warm start's λ by the damping and
-        // constant friction of `<dynamics>`).
-        let mut pure = std::mem::replace(&mut self.scratch.pure, DVector::zeros(0));
-        zeros(&mut pure, b_frictionless.len());
-        pure.copy_from(&b_frictionless);
-        self.kin.lu.solve_transpose(&mut pure);
         out.frictionless_efforts.clear();
+        let pure = &self.scratch.pure;
         match &self.kin.reduction {
             None => {
-                zeros(&mut out.lambda, lambda.len());
-                out.lambda.copy_from(&lambda);
+                if out.lambda.len() != lambda.len() {
+                    out.lambda = DVector::zeros(lambda.len());
+                }
+                out.lambda.as_mut_slice().copy_from_slice(lambda.as_slice());
                 out.frictionless_efforts
                     .extend(model.drivers().iter().map(|d| -pure[d.row]));
             }
             Some(red) => {
                 out.lambda = red.expand(&lambda);
-                let pure = red.expand(&pure);
+                let pure = red.expand(pure);
                 out.frictionless_efforts
                     .extend(model.drivers().iter().map(|d| -pure[d.row]));
             }
@@ -716,22 +694,10 @@ impl<'s> Analysis<'s> {
         out.iterations = solution.iterations;
         out.residual = solution.residual;
         out.flags = flags;
-        out.friction = friction;
-        out.relative_velocity = relative_velocity;
-        out.friction_range = friction_range;
         // The buffers back for the next sample.
         self.scratch.lambda = lambda;
-        self.scratch.pure = pure;
-        self.scratch.equations = Equations {
-            b: problem.b,
-            b_frictionless,
-            terms: problem.terms,
-            resting: Vec::new(),
-            relative_velocity: Vec::new(),
-            signs,
-            unit,
-            spare_terms,
-        };
+        let eq = &mut self.scratch.equations;
+        (eq.b, eq.terms, eq.resting) = (problem.b, problem.terms, resting);
         Ok(())
     }
 
@@ -769,164 +735,6 @@ impl<'s> Analysis<'s> {
         Error::NoSolution {
             sample: k,
             message: format!("{}: {why}", self.describe(k)),
-        }
-    }
-
-    /// The equations of the current sample: b, and one term per joint with load-dependent
-    /// friction. Also every joint's relative velocity and friction sign.
-    #[allow(clippy::type_complexity)]
-    fn equations(&self, k: usize, flags: &mut Vec<String>, spare: Equations) -> Equations {
-        let scene = self.scene;
-        let model = self.model();
-        let (q, v, vdot) = (
-            self.kin.q.as_slice(),
-            self.kin.v.as_slice(),
-            self.kin.vdot.as_slice(),
-        );
-        let nv = model.nv();
-        let Equations {
-            mut b,
-            mut b_frictionless,
-            mut terms,
-            relative_velocity: mut rel,
-            mut signs,
-            mut unit,
-            mut spare_terms,
-            ..
-        } = spare;
-        zeros(&mut b, nv);
-        model.inertia_and_gravity(q, v, vdot, &scene.gravity, b.as_mut_slice());
-        let sample = &scene.schedule.samples[k];
-        for load in &scene.loads {
-            match load {
-                AppliedLoad::Force { at, kind } => {
-                    let f = match kind {
-                        ForceKind::Constant(f) => *f,
-                        ForceKind::Table(table) => {
-                            let x = match table.axis {
-                                TableAxis::DriveAngle => sample.position[0],
-                                TableAxis::Time => sample.time,
-                            };
-                            table.direction.into_inner() * table.eval(x)
-                        }
-                    };
-                    model.add_point_force(at.link, &at.point, &f, q, b.as_mut_slice());
-                }
-                AppliedLoad::Spring {
-                    a,
-                    b: pb,
-                    stiffness,
-                    rest_length,
-                    damping,
-                } => {
-                    let (pa, va) = model.point_motion(a.link, &a.point, q, v);
-                    let (pbp, vb) = model.point_motion(pb.link, &pb.point, q, v);
-                    let d = pbp - pa;
-                    let l = d.norm();
-                    if l > 0.0 {
-                        let e = d / l;
-                        let tension = stiffness * (l - rest_length) + damping * e.dot(&(vb - va));
-                        model.add_point_force(
-                            a.link,
-                            &a.point,
-                            &(e * tension),
-                            q,
-                            b.as_mut_slice(),
-                        );
-                        model.add_point_force(
-                            pb.link,
-                            &pb.point,
-                            &(-e * tension),
-                            q,
-                            b.as_mut_slice(),
-                        );
-                    }
-                }
-            }
-        }
-        zeros(&mut b_frictionless, nv);
-        b_frictionless.copy_from(&b);
-        let (omega_scale, v_scale) = velocity_scales(model, q, v);
-        let mut resting = Vec::new();
-        let nj = scene.mechanism.joints.len();
-        for x in [&mut rel, &mut signs] {
-            x.clear();
-            x.resize(nj, 0.0);
-        }
-        // Terms are written over the last sample's (keeping their storage), `used` of them.
-        let mut used = 0;
-        for (j, f) in scene.friction.iter().enumerate() {
-            let Some((_, rate)) = model.joint_coordinate(j, q, v) else {
-                continue;
-            };
-            rel[j] = rate;
-            if !f.is_active() {
-                continue;
-            }
-            let prismatic = scene.mechanism.joints[j].kind == JointKind::Prismatic;
-            let (s, at_rest) = friction::direction(
-                rate,
-                f.stiction_velocity,
-                ZERO_SPEED * if prismatic { v_scale } else { omega_scale },
-            );
-            signs[j] = s;
-            if at_rest && (f.law.is_some() || f.constant > 0.0) {
-                flags.push(format!(
-                    "zero_relative_velocity:{}",
-                    scene.mechanism.joints[j].name
-                ));
-            }
-            let law = f.law.unwrap_or(friction::LoadLaw::Journal { arm: 0.0 });
-            model.friction_geometry_at(j, &law, q, v, &self.kin.eval, &mut unit);
-            if let Some(red) = &self.kin.reduction {
-                for row in &mut unit.load {
-                    *row = red.reduce_row(row);
-                }
-            }
-            // Load-independent parts go to the right-hand side: damping, and the constant friction of
-            // joints without a load-dependent law.
-            let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };
-            for &(i, d) in &unit.dir {
-                b[i] += constant * d;
-            }
-            if let Some(law) = f.law {
-                if s != 0.0 {
-                    if used == terms.len() {
-                        terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
-                            joint: j,
-                            geometry: FrictionGeometry::default(),
-                            law,
-                            constant: f.constant,
-                        }));
-                    }
-                    let term = &mut terms[used];
-                    used += 1;
-                    (term.joint, term.law, term.constant) = (j, law, f.constant);
-                    term.geometry.dir.clone_from(&unit.dir);
-                    term.geometry.load.clone_from(&unit.load);
-                    for e in &mut term.geometry.dir {
-                        e.1 *= s;
-                    }
-                } else if at_rest {
-                    resting.push(FrictionTerm {
-                        joint: j,
-                        geometry: unit.clone(),
-                        law,
-                        constant: f.constant,
-                    });
-                }
-            }
-        }
-        spare_terms.extend(terms.drain(used..));
-        Equations {
-            b,
-            b_frictionless,
-            terms,
-            resting,
-            relative_velocity: rel,
-            unit,
-            spare_terms,
-            signs,
         }
     }
 
@@ -1067,11 +875,4 @@ impl<'s> Analysis<'s> {
             links,
         }
     }
-}
-
-/// Largest link angular speed, and largest point speed (centre of mass speed plus angular speed
-/// times the length scale): the scales against which a relative velocity counts as zero.
-fn velocity_scales(model: &dyn Model, q: &[f64], v: &[f64]) -> (f64, f64) {
-    let (omega, speed) = model.speed_scales(q, v);
-    (omega, speed + omega * model.length_scale())
 }

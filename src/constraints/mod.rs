@@ -175,6 +175,19 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     }
     /// Position and rate of a revolute, continuous or prismatic joint.
     fn joint_coordinate(&self, joint: JointId, q: &[f64], v: &[f64]) -> Option<(f64, f64)>;
+    /// [`Model::joint_coordinate`] at the configuration of the evaluation `eval` (made at this
+    /// `q`), the same values bit for bit: a model may take what the evaluation cached (the bodies'
+    /// rotations) rather than recompute it, as the hot loop asks every joint at every sample. The
+    /// default ignores `eval`.
+    fn joint_coordinate_at(
+        &self,
+        joint: JointId,
+        q: &[f64],
+        v: &[f64],
+        _eval: &ConstraintEval,
+    ) -> Option<(f64, f64)> {
+        self.joint_coordinate(joint, q, v)
+    }
     /// The reaction of the parent on the child at the child's joint point, world frame, from the
     /// joint's multipliers: (force, moment).
     fn reaction(
@@ -226,6 +239,20 @@ pub trait Model: std::fmt::Debug + Send + Sync {
         q: &[f64],
         out: &mut [f64],
     );
+    /// [`Model::add_point_force`] at the configuration of the evaluation `eval` (made at this
+    /// `q`), the same sums bit for bit, from what the evaluation cached where the model can (the
+    /// bodies' rotations). The default ignores `eval`.
+    fn add_point_force_at(
+        &self,
+        link: Option<LinkId>,
+        point: &Vector3<f64>,
+        f: &Vector3<f64>,
+        q: &[f64],
+        _eval: &ConstraintEval,
+        out: &mut [f64],
+    ) {
+        self.add_point_force(link, point, f, q, out)
+    }
     /// World position and velocity of a point of a link (link frame; None = world).
     fn point_motion(
         &self,

@@ -190,7 +190,14 @@ impl ForceTable {
         let x = match self.period {
             Some(p) => {
                 let x0 = self.x[0];
-                x0 + (x - x0).rem_euclid(p)
+                // Within the first period the remainder is the difference itself, exactly (fmod
+                // is exact, and costs a hundred instructions a sample): skip it there.
+                let d = x - x0;
+                x0 + if (0.0..p).contains(&d) {
+                    d
+                } else {
+                    d.rem_euclid(p)
+                }
             }
             None => x.clamp(self.x[0], self.x[n - 1]),
         };

@@ -2,9 +2,10 @@
 
 use super::body::{cross, perp, rot, BodyRef, BodyState};
 use super::equations::Pin;
-use super::{PlanarJoint, PlanarModel, Row, RowBlock};
+use super::{Coordinate, PlanarJoint, PlanarModel, Row, RowBlock};
 use crate::constraints::{
     ConstraintEval, DriverRow, EvalParts, FrictionGeometry, Jacobian, LinkMotion, Model, RowRange,
+    SparseVec,
 };
 use crate::friction::LoadLaw;
 use crate::model::{JointId, JointKind, LinkId};
@@ -124,32 +125,55 @@ impl PlanarModel {
         q: &[f64],
         out: &mut [f64],
     ) {
+        self.add_plane_force_with(body, s, f, |b| rot(q[3 * b + 2]), q, out)
+    }
+
+    /// [`Self::add_plane_force`] with body b's rotation A(φ) from `rotation(b)` (the
+    /// evaluation's, when the caller has it).
+    #[inline]
+    fn add_plane_force_with(
+        &self,
+        body: BodyRef,
+        s: Vector2<f64>,
+        f: Vector2<f64>,
+        rotation: impl Fn(usize) -> Matrix2<f64>,
+        _q: &[f64],
+        out: &mut [f64],
+    ) {
         if let Some(b) = body {
-            let arm = rot(q[3 * b + 2]) * s;
+            let arm = rotation(b) * s;
             out[3 * b] += f.x;
             out[3 * b + 1] += f.y;
             out[3 * b + 2] += cross(arm, f);
         }
     }
 
-    /// Adds a plane force applied at a world (plane) point `p`.
-    fn add_force_at_point(
+    /// The generalized force entries of a plane force `f` applied at a world (plane) point `p`
+    /// on `body` (None for the ground, which takes none).
+    #[inline]
+    fn force_at_point(
         body: BodyRef,
         p: Vector2<f64>,
         f: Vector2<f64>,
         q: &[f64],
-        out: &mut SparseOut,
-    ) {
-        if let Some(b) = body {
-            let arm = p - Vector2::new(q[3 * b], q[3 * b + 1]);
-            out.push((3 * b, f.x));
-            out.push((3 * b + 1, f.y));
-            out.push((3 * b + 2, cross(arm, f)));
-        }
+    ) -> Option<[(usize, f64); 3]> {
+        let b = body?;
+        let arm = p - Vector2::new(q[3 * b], q[3 * b + 1]);
+        Some([(3 * b, f.x), (3 * b + 1, f.y), (3 * b + 2, cross(arm, f))])
     }
 }
 
-type SparseOut = Vec<(usize, f64)>;
+/// `v` ← `entries`, over `v`'s storage: a copy of the values when the length is the same (the
+/// friction geometry of a joint has the same pattern at every sample).
+#[inline]
+fn overwrite(v: &mut SparseVec, entries: &[(usize, f64)]) {
+    if v.len() == entries.len() {
+        v.copy_from_slice(entries);
+    } else {
+        v.clear();
+        v.extend_from_slice(entries);
+    }
+}
 
 impl PlanarModel {
     /// Hands every row once, in order, to `pin` (rows r and r + 1 of a point coincidence together,
@@ -369,50 +393,103 @@ impl Model for PlanarModel {
         out: &mut FrictionGeometry,
     ) {
         let pj = &self.joints[joint];
-        out.dir.clear();
-        if out.load.len() != 2 {
-            out.load.resize(2, Vec::new());
-        }
-        let [load0, load1] = &mut out.load[..] else {
-            unreachable!("two load rows")
-        };
-        load0.clear();
-        load1.clear();
-        // Unit friction on the child along/about the axis, and its reaction on the parent.
-        match pj.kind {
+        // Unit friction on the child along/about the axis, and its reaction on the parent. The
+        // entries are made in fixed-size arrays and written over `out`'s (the same pattern at
+        // every sample, so that the hot loop only overwrites values; pushing them one at a time
+        // was most of this function's cost).
+        let mut dir = [(0, 0.0); 6];
+        let n = match pj.kind {
             JointKind::Prismatic => {
                 let u = Self::rotation_at(pj.parent, q, eval) * pj.u;
                 let p = self.point_at(pj.child, pj.sc, q, eval);
-                Self::add_force_at_point(pj.child, p, u, q, &mut out.dir);
-                Self::add_force_at_point(pj.parent, p, -u, q, &mut out.dir);
+                let mut n = 0;
+                for (body, f) in [(pj.child, u), (pj.parent, -u)] {
+                    if let Some(e) = Self::force_at_point(body, p, f, q) {
+                        dir[n..n + 3].copy_from_slice(&e);
+                        n += 3;
+                    }
+                }
+                n
             }
-            _ => match (pj.child, pj.parent) {
-                (Some(c), Some(p)) => out
-                    .dir
-                    .extend_from_slice(&[(3 * c + 2, pj.sigma), (3 * p + 2, -pj.sigma)]),
-                (Some(c), None) => out.dir.push((3 * c + 2, pj.sigma)),
-                (None, Some(p)) => out.dir.push((3 * p + 2, -pj.sigma)),
-                (None, None) => {}
-            },
-        }
-        // The load vector: (Fx, Fy) for a journal, (N, M) for a guide.
+            _ => {
+                let mut n = 0;
+                for (body, sigma) in [(pj.child, pj.sigma), (pj.parent, -pj.sigma)] {
+                    if let Some(b) = body {
+                        dir[n] = (3 * b + 2, sigma);
+                        n += 1;
+                    }
+                }
+                n
+            }
+        };
+        overwrite(&mut out.dir, &dir[..n]);
+        // The load vector: (Fx, Fy) for a journal, (N, M) for a guide; one entry per row.
+        let (mut load0, mut load1) = ([(0, 0.0); 3], [(0, 0.0); 3]);
         match law {
             LoadLaw::Guide { .. } => {
                 let w = self.reaction_map(pj, q, eval);
                 let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
-                    load0.push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
-                    load1.push((c, w[(2, k)]));
+                    load0[k] = (c, normal.x * w[(0, k)] + normal.y * w[(1, k)]);
+                    load1[k] = (c, w[(2, k)]);
                 }
             }
             // The journal; the spatial laws are never chosen for a planar scene.
             _ => {
                 let w = Self::force_map(pj, eval);
-                for (wk, c) in w.iter().zip(pj.rows.range()) {
-                    load0.push((c, wk[0]));
-                    load1.push((c, wk[1]));
+                for (k, (wk, c)) in w.iter().zip(pj.rows.range()).enumerate() {
+                    load0[k] = (c, wk[0]);
+                    load1[k] = (c, wk[1]);
                 }
             }
+        }
+        if out.load.len() != 2 {
+            out.load.resize(2, Vec::new());
+        }
+        let rows = pj.rows.len;
+        overwrite(&mut out.load[0], &load0[..rows]);
+        overwrite(&mut out.load[1], &load1[..rows]);
+    }
+
+    /// [`Model::joint_coordinate`] with the rotations the evaluation at `q` cached (bit for bit
+    /// the same values): a prismatic joint's coordinate otherwise takes a sine and cosine a body.
+    fn joint_coordinate_at(
+        &self,
+        joint: JointId,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+    ) -> Option<(f64, f64)> {
+        match self.joints[joint].coordinate? {
+            Coordinate::Slide {
+                i,
+                si,
+                u,
+                j,
+                sj,
+                offset,
+            } => {
+                // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval`.
+                let state = |b: BodyRef| match b {
+                    None => BodyState::GROUND,
+                    Some(b) => BodyState {
+                        r: Vector2::new(q[3 * b], q[3 * b + 1]),
+                        phi: q[3 * b + 2],
+                        rd: Vector2::new(v[3 * b], v[3 * b + 1]),
+                        omega: v[3 * b + 2],
+                        a: Self::rotation(b, q, eval),
+                    },
+                };
+                let (bi, bj) = (state(i), state(j));
+                let uv = bi.a * u;
+                let d = bj.point(sj) - bi.point(si);
+                let dd = bj.point_velocity(sj) - bi.point_velocity(si);
+                Some((
+                    offset + uv.dot(&d),
+                    uv.dot(&dd) + perp(uv).dot(&d) * bi.omega,
+                ))
+            }
+            c => Some(c.value(q, v)),
         }
     }
 
@@ -425,10 +502,17 @@ impl Model for PlanarModel {
         out: &mut [f64],
     ) {
         let g = self.frame.to_plane(gravity);
-        for (i, body) in self.bodies.iter().enumerate() {
-            out[3 * i] = body.mass * (g.x - vdot[3 * i]);
-            out[3 * i + 1] = body.mass * (g.y - vdot[3 * i + 1]);
-            out[3 * i + 2] = -body.inertia * vdot[3 * i + 2];
+        // By chunks of a body's three coordinates: no index checks in the loop.
+        let (out, vdot) = (&mut out[..self.nv()], &vdot[..self.nv()]);
+        for ((body, o), a) in self
+            .bodies
+            .iter()
+            .zip(out.chunks_exact_mut(3))
+            .zip(vdot.chunks_exact(3))
+        {
+            o[0] = body.mass * (g.x - a[0]);
+            o[1] = body.mass * (g.y - a[1]);
+            o[2] = -body.inertia * a[2];
         }
     }
 
@@ -442,6 +526,20 @@ impl Model for PlanarModel {
     ) {
         let (body, s) = self.attach(link, point);
         self.add_plane_force(body, s, self.frame.to_plane(f), q, out);
+    }
+
+    fn add_point_force_at(
+        &self,
+        link: Option<LinkId>,
+        point: &Vector3<f64>,
+        f: &Vector3<f64>,
+        q: &[f64],
+        eval: &ConstraintEval,
+        out: &mut [f64],
+    ) {
+        let (body, s) = self.attach(link, point);
+        let a = |b: usize| Self::rotation(b, q, eval);
+        self.add_plane_force_with(body, s, self.frame.to_plane(f), a, q, out);
     }
 
     fn point_motion(
@@ -489,9 +587,24 @@ impl Model for PlanarModel {
 
     fn speed_scales(&self, _q: &[f64], v: &[f64]) -> (f64, f64) {
         // Plane coordinates map to the world by a rotation: the speeds are those in the plane.
-        v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
-            (w.max(b[2].abs()), s.max(b[0].hypot(b[1])))
-        })
+        let omega = v.chunks_exact(3).fold(0.0f64, |w, b| w.max(b[2].abs()));
+        // The largest `hypot` over the bodies, taking `hypot` (some fifty instructions) only of
+        // the candidates: the bodies whose squared speed is within a relative 1e-12 of the largest
+        // (`hypot` is within an ulp of the root of the square, so no other body can have the
+        // largest `hypot`). The same maximum, bit for bit, as `hypot` of every body.
+        let square = |b: &[f64]| b[0] * b[0] + b[1] * b[1];
+        // (All bodies when the squares are down among the subnormals, where they lose precision.)
+        let largest = v.chunks_exact(3).fold(0.0f64, |m, b| m.max(square(b)));
+        let cut = if largest > 1e-280 {
+            largest * (1.0 - 1e-12)
+        } else {
+            0.0
+        };
+        let speed = v
+            .chunks_exact(3)
+            .filter(|b| square(b) >= cut || square(b).is_nan())
+            .fold(0.0f64, |s, b| s.max(b[0].hypot(b[1])));
+        (omega, speed)
     }
 
     fn out_of_model(&self, v: &Vector3<f64>) -> f64 {

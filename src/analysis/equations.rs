@@ -1,0 +1,196 @@
+//! The equations of one sample (paper eq. 10): the right-hand side b = Qᵉ + Q* − M v̇ with the
+//! load-independent friction, and one friction term per joint whose friction depends on the loads.
+//!
+//! The buffers live in the workspace from one sample to the next and are written over: their sizes
+//! are those of the scene (one entry per joint, nv rows), and a joint's friction geometry has the
+//! same pattern at every sample, so that a sample only writes values (no clearing, resizing or
+//! copying of storage, which was a good part of the per-sample cost on small mechanisms).
+
+use super::ZERO_SPEED;
+use crate::constraints::{FrictionGeometry, Model};
+use crate::friction;
+use crate::kinematics::Kinematics;
+use crate::model::JointKind;
+use crate::scenario::TableAxis;
+use crate::scene::{AppliedLoad, ForceKind, Scene};
+use crate::solve::FrictionTerm;
+use nalgebra::DVector;
+
+/// The equations of the current sample, as [`Equations::applied_forces`] and
+/// [`Equations::friction`] build them.
+#[derive(Debug, Default)]
+pub(super) struct Equations {
+    /// Qᵉ + Q* − M v̇, then with the load-independent friction (damping, and the constant friction
+    /// of joints without a load-dependent law).
+    pub b: DVector<f64>,
+    /// One term per joint with load-dependent friction and a non-zero relative velocity.
+    pub terms: Vec<FrictionTerm>,
+    /// Joints with load-dependent friction at rest (sign(0) = 0): their terms with the unsigned
+    /// direction, for the range of friction the sample admits.
+    pub resting: Vec<FrictionTerm>,
+    /// The friction sign of every joint (0 without friction or at rest).
+    pub signs: Vec<f64>,
+    /// Scratch for the friction geometry of a joint that has no term.
+    unit: FrictionGeometry,
+    /// Terms not used by this sample, kept with their storage for the next.
+    spare_terms: Vec<FrictionTerm>,
+}
+
+impl Equations {
+    /// b ← Qᵉ + Q* − M v̇ at sample `k` of `scene`, at the kinematic state `kin`: gravity, the
+    /// inertia terms and the scenario's loads, no friction.
+    pub fn applied_forces(&mut self, scene: &Scene, kin: &Kinematics, k: usize) {
+        let model = scene.model.as_ref();
+        let (q, v, vdot) = (kin.q.as_slice(), kin.v.as_slice(), kin.vdot.as_slice());
+        if self.b.len() != model.nv() {
+            self.b = DVector::zeros(model.nv());
+        }
+        // Writes every row (no clearing first).
+        let b = self.b.as_mut_slice();
+        model.inertia_and_gravity(q, v, vdot, &scene.gravity, b);
+        let sample = &scene.schedule.samples[k];
+        for load in &scene.loads {
+            match load {
+                AppliedLoad::Force { at, kind } => {
+                    let f = match kind {
+                        ForceKind::Constant(f) => *f,
+                        ForceKind::Table(table) => {
+                            let x = match table.axis {
+                                TableAxis::DriveAngle => sample.position[0],
+                                TableAxis::Time => sample.time,
+                            };
+                            table.direction.into_inner() * table.eval(x)
+                        }
+                    };
+                    model.add_point_force_at(at.link, &at.point, &f, q, &kin.eval, b);
+                }
+                AppliedLoad::Spring {
+                    a,
+                    b: pb,
+                    stiffness,
+                    rest_length,
+                    damping,
+                } => {
+                    let (pa, va) = model.point_motion(a.link, &a.point, q, v);
+                    let (pbp, vb) = model.point_motion(pb.link, &pb.point, q, v);
+                    let d = pbp - pa;
+                    let l = d.norm();
+                    if l > 0.0 {
+                        let e = d / l;
+                        let tension = stiffness * (l - rest_length) + damping * e.dot(&(vb - va));
+                        model.add_point_force(a.link, &a.point, &(e * tension), q, b);
+                        model.add_point_force(pb.link, &pb.point, &(-e * tension), q, b);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The friction of every joint, in one pass over the joints: its relative velocity (into
+    /// `rel`, one entry per joint), its sign, its geometry, the load-independent part into b and
+    /// the term of a load-dependent law (written over the last sample's terms). A joint with
+    /// friction at rest is flagged into `flags`.
+    pub fn friction(
+        &mut self,
+        scene: &Scene,
+        kin: &Kinematics,
+        flags: &mut Vec<String>,
+        rel: &mut Vec<f64>,
+    ) {
+        let model = scene.model.as_ref();
+        let (q, v) = (kin.q.as_slice(), kin.v.as_slice());
+        let nj = scene.mechanism.joints.len();
+        for x in [&mut *rel, &mut self.signs] {
+            if x.len() != nj {
+                x.clear();
+                x.resize(nj, 0.0);
+            }
+        }
+        let (omega_scale, v_scale) = velocity_scales(model, q, v);
+        let Self {
+            b,
+            terms,
+            resting,
+            signs,
+            unit,
+            spare_terms,
+        } = self;
+        resting.clear();
+        // Terms are written over the last sample's (keeping their storage), `used` of them.
+        let mut used = 0;
+        for (j, f) in scene.friction.iter().enumerate() {
+            (rel[j], signs[j]) = (0.0, 0.0);
+            let Some((_, rate)) = model.joint_coordinate_at(j, q, v, &kin.eval) else {
+                continue;
+            };
+            rel[j] = rate;
+            if !f.is_active() {
+                continue;
+            }
+            let prismatic = scene.mechanism.joints[j].kind == JointKind::Prismatic;
+            let (s, at_rest) = friction::direction(
+                rate,
+                f.stiction_velocity,
+                ZERO_SPEED * if prismatic { v_scale } else { omega_scale },
+            );
+            signs[j] = s;
+            if at_rest && (f.law.is_some() || f.constant > 0.0) {
+                flags.push(format!(
+                    "zero_relative_velocity:{}",
+                    scene.mechanism.joints[j].name
+                ));
+            }
+            let law = f.law.unwrap_or(friction::LoadLaw::Journal { arm: 0.0 });
+            // A moving joint's geometry goes straight into its term; the others' into `unit`.
+            let term = f.law.is_some() && s != 0.0;
+            let geometry = if term {
+                if used == terms.len() {
+                    terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
+                        joint: j,
+                        geometry: FrictionGeometry::default(),
+                        law,
+                        constant: f.constant,
+                    }));
+                }
+                let t = &mut terms[used];
+                used += 1;
+                (t.joint, t.law, t.constant) = (j, law, f.constant);
+                &mut t.geometry
+            } else {
+                &mut *unit
+            };
+            model.friction_geometry_at(j, &law, q, v, &kin.eval, geometry);
+            if let Some(red) = &kin.reduction {
+                for row in &mut geometry.load {
+                    *row = red.reduce_row(row);
+                }
+            }
+            // Load-independent parts go to the right-hand side: damping, and the constant friction
+            // of joints without a load-dependent law.
+            let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };
+            for &(i, d) in &geometry.dir {
+                b[i] += constant * d;
+            }
+            if term {
+                for e in &mut geometry.dir {
+                    e.1 *= s;
+                }
+            } else if at_rest && f.law.is_some() {
+                resting.push(FrictionTerm {
+                    joint: j,
+                    geometry: unit.clone(),
+                    law,
+                    constant: f.constant,
+                });
+            }
+        }
+        spare_terms.extend(terms.drain(used..));
+    }
+}
+
+/// Largest link angular speed, and largest point speed (centre of mass speed plus angular speed
+/// times the length scale): the scales against which a relative velocity counts as zero.
+fn velocity_scales(model: &dyn Model, q: &[f64], v: &[f64]) -> (f64, f64) {
+    let (omega, speed) = model.speed_scales(q, v);
+    (omega, speed + omega * model.length_scale())
+}
