@@ -614,49 +614,51 @@ impl<'s> Analysis<'s> {
             friction_range.clear();
             friction_range.resize(nj, None);
         }
-        // The problems are written over buffers kept from the last such sample (a clone of the
-        // problem and its terms was some thirty allocations a solve).
-        let (mut terms, mut b, mut l) = std::mem::replace(
-            &mut self.scratch.range,
-            (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
-        );
-        for rest in &resting {
-            let (mut bounds, mut found) = ([0.0; 2], 0);
-            for side in [1.0, -1.0] {
-                copy_terms(&problem.terms, rest, side, &mut terms);
-                zeros(&mut b, problem.b.len());
-                b.copy_from(&problem.b);
-                let with = Problem {
-                    jac: problem.jac,
-                    b,
-                    terms,
-                    moment_rows: problem.moment_rows,
-                    unreduced: problem.unreduced,
-                };
-                zeros(&mut l, lambda.len());
-                l.copy_from(&lambda);
-                if solve::solve(
-                    &with,
-                    Method::Newton,
-                    opts.criterion,
-                    true,
-                    &mut self.kin.lu,
-                    &mut self.solver,
-                    &mut l,
-                )
-                .is_ok()
-                {
-                    let term = with.terms.last().expect("the resting joint's term");
-                    bounds[found] = side * term.magnitude(l.as_slice());
-                    found += 1;
+        if !resting.is_empty() {
+            // The problems are written over buffers kept from the last such sample (a clone of the
+            // problem and its terms was some thirty allocations a solve).
+            let (mut terms, mut b, mut l) = std::mem::replace(
+                &mut self.scratch.range,
+                (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
+            );
+            for rest in &resting {
+                let (mut bounds, mut found) = ([0.0; 2], 0);
+                for side in [1.0, -1.0] {
+                    copy_terms(&problem.terms, rest, side, &mut terms);
+                    zeros(&mut b, problem.b.len());
+                    b.copy_from(&problem.b);
+                    let with = Problem {
+                        jac: problem.jac,
+                        b,
+                        terms,
+                        moment_rows: problem.moment_rows,
+                        unreduced: problem.unreduced,
+                    };
+                    zeros(&mut l, lambda.len());
+                    l.copy_from(&lambda);
+                    if solve::solve(
+                        &with,
+                        Method::Newton,
+                        opts.criterion,
+                        true,
+                        &mut self.kin.lu,
+                        &mut self.solver,
+                        &mut l,
+                    )
+                    .is_ok()
+                    {
+                        let term = with.terms.last().expect("the resting joint's term");
+                        bounds[found] = side * term.magnitude(l.as_slice());
+                        found += 1;
+                    }
+                    (b, terms) = (with.b, with.terms);
                 }
-                (b, terms) = (with.b, with.terms);
+                if let (2, [a, b]) = (found, bounds) {
+                    friction_range[rest.joint] = Some([a.min(b), a.max(b)]);
+                }
             }
-            if let (2, [a, b]) = (found, bounds) {
-                friction_range[rest.joint] = Some([a.min(b), a.max(b)]);
-            }
+            self.scratch.range = (terms, b, l);
         }
-        self.scratch.range = (terms, b, l);
         // The load sensitivities for Newton's next warm start (the other methods start from the
         // frictionless solution): small dense systems without reduction.
         let sensitivity = (opts.method == Method::Newton

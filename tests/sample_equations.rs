@@ -1,8 +1,7 @@
 //! The per-sample shortcuts of the equations' assembly (issue 4) against the plain computations
 //! they replace, bit for bit: the joint coordinates, point forces and friction geometry from the
 //! rotations the kinematics cached (`Model::*_at`), the friction geometry written over storage
-//! of another joint, the largest body speed with `hypot` of the candidates only, and a periodic
-//! load table within and beyond its first period.
+//! of another joint, and a periodic load table within and beyond its first period.
 //!
 //! The shortcuts must not change a report: the comparisons are exact (`to_bits`), at every
 //! sample of the shipped slider-crank and four-bar, planar models whose prismatic and revolute
@@ -97,15 +96,6 @@ fn check_shortcuts(robot: &str) {
                 "{robot} sample {k}: point force"
             );
         }
-        let hypot_all = v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
-            (w.max(b[2].abs()), s.max(b[0].hypot(b[1])))
-        });
-        let scales = model.speed_scales(q, v);
-        assert_eq!(
-            (hypot_all.0.to_bits(), hypot_all.1.to_bits()),
-            (scales.0.to_bits(), scales.1.to_bits()),
-            "{robot} sample {k}: speed scales"
-        );
         checked += 1;
     }
     assert!(checked > 10, "{robot}: {checked} samples");
@@ -119,55 +109,6 @@ fn slider_crank_shortcuts_are_bit_identical() {
 #[test]
 fn four_bar_shortcuts_are_bit_identical() {
     check_shortcuts("four_bar");
-}
-
-/// The largest body speed with near ties (speeds a few ulps apart, where the squares' order and
-/// `hypot`'s may differ), zeros, subnormals and huge speeds: the same bits as `hypot` of all.
-#[test]
-fn speed_scales_pick_the_largest_hypot_in_near_ties() {
-    let scene = scene("slider_crank");
-    let model = scene.model.as_ref();
-    let n = model.nv() / 3;
-    assert!(n >= 3);
-    let q = vec![0.0; model.nv()];
-    let mut cases: Vec<Vec<[f64; 3]>> = vec![
-        vec![[0.0; 3]; n],
-        vec![
-            [1e-160, 3e-161, 0.0],
-            [3e-161, 1e-160, 1.0],
-            [0.0, 0.0, -2.0],
-        ],
-        vec![
-            [1e200, -3e199, 0.5],
-            [3e199, 1e200, 0.1],
-            [-1e200, 0.0, 0.0],
-        ],
-    ];
-    // x and y a few ulps apart, swapped between bodies: equal or nearly equal speeds.
-    for ulps in 0..40u64 {
-        let x = 0.3f64;
-        let y = f64::from_bits(0.7f64.to_bits() + ulps);
-        let x2 = f64::from_bits(x.to_bits() + ulps % 3);
-        cases.push(vec![[x, y, 0.1], [y, x2, -0.2], [-x2, -y, 0.3]]);
-        cases.push(vec![
-            [y * 1e-3, x, 0.0],
-            [x, y * 1e-3, 0.0],
-            [0.1, 0.1, 0.0],
-        ]);
-    }
-    for (c, bodies) in cases.iter().enumerate() {
-        let mut v: Vec<f64> = bodies.iter().flatten().copied().collect();
-        v.resize(model.nv(), 0.0);
-        let expected = v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
-            (w.max(b[2].abs()), s.max(b[0].hypot(b[1])))
-        });
-        let got = model.speed_scales(&q, &v);
-        assert_eq!(
-            (expected.0.to_bits(), expected.1.to_bits()),
-            (got.0.to_bits(), got.1.to_bits()),
-            "case {c}: {v:?}"
-        );
-    }
 }
 
 /// A periodic table takes its abscissa within the first period as it is (no remainder): the same

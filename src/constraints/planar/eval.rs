@@ -147,32 +147,18 @@ impl PlanarModel {
             out[3 * b + 2] += cross(arm, f);
         }
     }
-
-    /// The generalized force entries of a plane force `f` applied at a world (plane) point `p`
-    /// on `body` (None for the ground, which takes none).
-    #[inline]
-    fn force_at_point(
-        body: BodyRef,
-        p: Vector2<f64>,
-        f: Vector2<f64>,
-        q: &[f64],
-    ) -> Option<[(usize, f64); 3]> {
-        let b = body?;
-        let arm = p - Vector2::new(q[3 * b], q[3 * b + 1]);
-        Some([(3 * b, f.x), (3 * b + 1, f.y), (3 * b + 2, cross(arm, f))])
-    }
 }
 
-/// `v` ← `entries`, over `v`'s storage: a copy of the values when the length is the same (the
-/// friction geometry of a joint has the same pattern at every sample).
+/// `v` as `n` entries to be written over, keeping its storage (and its values, which the caller
+/// overwrites) when it has that length already: a joint's friction geometry has the same pattern
+/// at every sample.
 #[inline]
-fn overwrite(v: &mut SparseVec, entries: &[(usize, f64)]) {
-    if v.len() == entries.len() {
-        v.copy_from_slice(entries);
-    } else {
+fn entries(v: &mut SparseVec, n: usize) -> &mut [(usize, f64)] {
+    if v.len() != n {
         v.clear();
-        v.extend_from_slice(entries);
+        v.resize(n, (0, 0.0));
     }
+    v
 }
 
 impl PlanarModel {
@@ -393,38 +379,49 @@ impl Model for PlanarModel {
         out: &mut FrictionGeometry,
     ) {
         let pj = &self.joints[joint];
-        // Unit friction on the child along/about the axis, and its reaction on the parent. The
-        // entries are made in fixed-size arrays and written over `out`'s (the same pattern at
-        // every sample, so that the hot loop only overwrites values; pushing them one at a time
-        // was most of this function's cost).
-        let mut dir = [(0, 0.0); 6];
-        let n = match pj.kind {
+        // The entries are written over `out`'s own (a joint's pattern is the same at every sample,
+        // so that the hot loop only overwrites values; pushing them one at a time, or copying them
+        // in from an array, was most of this function's cost).
+        let bodies = pj.child.is_some() as usize + pj.parent.is_some() as usize;
+        // Unit friction on the child along/about the axis, and its reaction on the parent.
+        match pj.kind {
             JointKind::Prismatic => {
                 let u = Self::rotation_at(pj.parent, q, eval) * pj.u;
                 let p = self.point_at(pj.child, pj.sc, q, eval);
-                let mut n = 0;
+                let dir = entries(&mut out.dir, 3 * bodies);
+                let mut at = 0;
                 for (body, f) in [(pj.child, u), (pj.parent, -u)] {
-                    if let Some(e) = Self::force_at_point(body, p, f, q) {
-                        dir[n..n + 3].copy_from_slice(&e);
-                        n += 3;
+                    if let Some(b) = body {
+                        let arm = p - Vector2::new(q[3 * b], q[3 * b + 1]);
+                        dir[at..at + 3].copy_from_slice(&[
+                            (3 * b, f.x),
+                            (3 * b + 1, f.y),
+                            (3 * b + 2, cross(arm, f)),
+                        ]);
+                        at += 3;
                     }
                 }
-                n
             }
             _ => {
-                let mut n = 0;
+                let dir = entries(&mut out.dir, bodies);
+                let mut at = 0;
                 for (body, sigma) in [(pj.child, pj.sigma), (pj.parent, -pj.sigma)] {
                     if let Some(b) = body {
-                        dir[n] = (3 * b + 2, sigma);
-                        n += 1;
+                        dir[at] = (3 * b + 2, sigma);
+                        at += 1;
                     }
                 }
-                n
             }
-        };
-        overwrite(&mut out.dir, &dir[..n]);
+        }
         // The load vector: (Fx, Fy) for a journal, (N, M) for a guide; one entry per row.
-        let (mut load0, mut load1) = ([(0, 0.0); 3], [(0, 0.0); 3]);
+        if out.load.len() != 2 {
+            out.load.resize(2, Vec::new());
+        }
+        let [load0, load1] = &mut out.load[..] else {
+            unreachable!("two load rows")
+        };
+        let rows = pj.rows.len;
+        let (load0, load1) = (entries(load0, rows), entries(load1, rows));
         match law {
             LoadLaw::Guide { .. } => {
                 let w = self.reaction_map(pj, q, eval);
@@ -443,12 +440,6 @@ impl Model for PlanarModel {
                 }
             }
         }
-        if out.load.len() != 2 {
-            out.load.resize(2, Vec::new());
-        }
-        let rows = pj.rows.len;
-        overwrite(&mut out.load[0], &load0[..rows]);
-        overwrite(&mut out.load[1], &load1[..rows]);
     }
 
     /// [`Model::joint_coordinate`] with the rotations the evaluation at `q` cached (bit for bit
@@ -460,8 +451,22 @@ impl Model for PlanarModel {
         v: &[f64],
         eval: &ConstraintEval,
     ) -> Option<(f64, f64)> {
-        match self.joints[joint].coordinate? {
-            Coordinate::Slide {
+        // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval` (and inline:
+        // the call and the copy of the coordinate cost more than an angle's arithmetic).
+        match self.joints[joint].coordinate.as_ref()? {
+            &Coordinate::Angle {
+                i,
+                j,
+                sigma,
+                offset,
+            } => {
+                let angle = |b: BodyRef, x: &[f64]| b.map_or(0.0, |b| x[3 * b + 2]);
+                Some((
+                    offset + sigma * (angle(j, q) - angle(i, q)),
+                    sigma * (angle(j, v) - angle(i, v)),
+                ))
+            }
+            &Coordinate::Slide {
                 i,
                 si,
                 u,
@@ -469,7 +474,6 @@ impl Model for PlanarModel {
                 sj,
                 offset,
             } => {
-                // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval`.
                 let state = |b: BodyRef| match b {
                     None => BodyState::GROUND,
                     Some(b) => BodyState {
@@ -489,7 +493,6 @@ impl Model for PlanarModel {
                     uv.dot(&dd) + perp(uv).dot(&d) * bi.omega,
                 ))
             }
-            c => Some(c.value(q, v)),
         }
     }
 
@@ -587,24 +590,9 @@ impl Model for PlanarModel {
 
     fn speed_scales(&self, _q: &[f64], v: &[f64]) -> (f64, f64) {
         // Plane coordinates map to the world by a rotation: the speeds are those in the plane.
-        let omega = v.chunks_exact(3).fold(0.0f64, |w, b| w.max(b[2].abs()));
-        // The largest `hypot` over the bodies, taking `hypot` (some fifty instructions) only of
-        // the candidates: the bodies whose squared speed is within a relative 1e-12 of the largest
-        // (`hypot` is within an ulp of the root of the square, so no other body can have the
-        // largest `hypot`). The same maximum, bit for bit, as `hypot` of every body.
-        let square = |b: &[f64]| b[0] * b[0] + b[1] * b[1];
-        // (All bodies when the squares are down among the subnormals, where they lose precision.)
-        let largest = v.chunks_exact(3).fold(0.0f64, |m, b| m.max(square(b)));
-        let cut = if largest > 1e-280 {
-            largest * (1.0 - 1e-12)
-        } else {
-            0.0
-        };
-        let speed = v
-            .chunks_exact(3)
-            .filter(|b| square(b) >= cut || square(b).is_nan())
-            .fold(0.0f64, |s, b| s.max(b[0].hypot(b[1])));
-        (omega, speed)
+        v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
+            (w.max(b[2].abs()), s.max(b[0].hypot(b[1])))
+        })
     }
 
     fn out_of_model(&self, v: &Vector3<f64>) -> f64 {
