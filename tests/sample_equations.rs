@@ -1,7 +1,9 @@
 //! The per-sample shortcuts of the equations' assembly (issue 4) against the plain computations
 //! they replace, bit for bit: the joint coordinates, point forces and friction geometry from the
 //! rotations the kinematics cached (`Model::*_at`), the friction geometry written over storage
-//! of another joint, and a periodic load table within and beyond its first period.
+//! of another joint, the geometries the model declares fixed (`Model::friction_geometry_is_fixed`,
+//! kept from the first sample) the same at every sample, and a periodic load table within and
+//! beyond its first period.
 //!
 //! The shortcuts must not change a report: the comparisons are exact (`to_bits`), at every
 //! sample of the shipped slider-crank and four-bar, planar models whose prismatic and revolute
@@ -27,8 +29,12 @@ fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-fn geometry_bits(g: &FrictionGeometry) -> (Vec<(usize, u64)>, Vec<Vec<(usize, u64)>>) {
-    let row = |r: &[(usize, f64)]| r.iter().map(|&(i, v)| (i, v.to_bits())).collect::<Vec<_>>();
+/// A sparse row's entries with their values' bits.
+type RowBits = Vec<(usize, u64)>;
+
+fn geometry_bits(g: &FrictionGeometry) -> (RowBits, Vec<RowBits>) {
+    let row =
+        |r: &[(usize, f64)]| -> RowBits { r.iter().map(|&(i, v)| (i, v.to_bits())).collect() };
     (row(&g.dir), g.load.iter().map(|r| row(r)).collect())
 }
 
@@ -50,6 +56,8 @@ fn check_shortcuts(robot: &str) {
         .chain([None])
         .collect();
     let mut reused = FrictionGeometry::default();
+    // The geometry of each joint the model declares fixed, at the first sample.
+    let mut fixed: Vec<Option<_>> = vec![None; joints];
     let mut checked = 0;
     for k in 0..scene.schedule.samples.len() {
         analysis
@@ -57,7 +65,7 @@ fn check_shortcuts(robot: &str) {
             .unwrap();
         let kin = &analysis.kin;
         let (q, v) = (kin.q.as_slice(), kin.v.as_slice());
-        for j in 0..joints {
+        for (j, fixed) in fixed.iter_mut().enumerate() {
             let plain = model.joint_coordinate(j, q, v);
             let cached = model.joint_coordinate_at(j, q, v, &kin.eval);
             assert_eq!(
@@ -82,6 +90,14 @@ fn check_shortcuts(robot: &str) {
                     "{robot} sample {k} joint {j}: geometry over reused storage"
                 );
                 assert!(!fresh.dir.is_empty() && fresh.load.len() == 2);
+                if model.friction_geometry_is_fixed(j, &law) {
+                    let first = fixed.get_or_insert_with(|| geometry_bits(&fresh));
+                    assert_eq!(
+                        *first,
+                        geometry_bits(&fresh),
+                        "{robot} sample {k} joint {j}: a fixed geometry changed"
+                    );
+                }
             }
         }
         let f = Vector3::new(120.0, -35.5, 7.25);
@@ -99,6 +115,18 @@ fn check_shortcuts(robot: &str) {
         checked += 1;
     }
     assert!(checked > 10, "{robot}: {checked} samples");
+    // The revolute joints' journals are fixed (the shortcut is taken), the guide never is.
+    assert!(
+        fixed.iter().any(Option::is_some),
+        "{robot}: no fixed geometry"
+    );
+    for j in 0..joints {
+        let guide = LoadLaw::Guide {
+            mu: 0.3,
+            reaction_arm: Some(0.05),
+        };
+        assert!(!model.friction_geometry_is_fixed(j, &guide));
+    }
 }
 
 #[test]

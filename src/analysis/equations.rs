@@ -34,6 +34,13 @@ pub(super) struct Equations {
     unit: FrictionGeometry,
     /// Terms not used by this sample, kept with their storage for the next.
     spare_terms: Vec<FrictionTerm>,
+    /// Per joint: its geometry (unsigned) when the model says it is the same at every
+    /// configuration ([`Model::friction_geometry_is_fixed`]), computed once; empty until the
+    /// first sample.
+    fixed: Vec<Option<FrictionGeometry>>,
+    /// Per term: whether its geometry's load rows and pattern are its joint's `fixed` ones, so
+    /// that only the signed direction's values need writing.
+    holds_fixed: Vec<bool>,
 }
 
 impl Equations {
@@ -107,6 +114,9 @@ impl Equations {
             }
         }
         let (omega_scale, v_scale) = velocity_scales(model, q, v);
+        if self.fixed.len() != nj {
+            self.fixed = fixed_geometries(scene, kin);
+        }
         let Self {
             b,
             terms,
@@ -114,8 +124,19 @@ impl Equations {
             signs,
             unit,
             spare_terms,
+            fixed,
+            holds_fixed,
         } = self;
         resting.clear();
+        // (A failed sample loses its terms: then none holds a fixed geometry.)
+        holds_fixed.truncate(terms.len());
+        holds_fixed.resize(terms.len(), false);
+        // With redundant constraints the load rows are reduced at every sample.
+        let fixed = if kin.reduction.is_none() {
+            &fixed[..]
+        } else {
+            &[]
+        };
         // Terms are written over the last sample's (keeping their storage), `used` of them.
         let mut used = 0;
         for (j, f) in scene.friction.iter().enumerate() {
@@ -141,8 +162,36 @@ impl Equations {
                 ));
             }
             let law = f.law.unwrap_or(friction::LoadLaw::Journal { arm: 0.0 });
-            // A moving joint's geometry goes straight into its term; the others' into `unit`.
+            // Load-independent parts go to the right-hand side: damping, and the constant friction
+            // of joints without a load-dependent law.
+            let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };
             let term = f.law.is_some() && s != 0.0;
+            if let (true, Some(Some(g))) = (term, fixed.get(j)) {
+                // The geometry kept from the first sample: only the direction's signs are new.
+                if used == terms.len() {
+                    terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
+                        joint: j,
+                        geometry: FrictionGeometry::default(),
+                        law,
+                        constant: f.constant,
+                    }));
+                    holds_fixed.push(false);
+                }
+                let t = &mut terms[used];
+                if !(holds_fixed[used] && t.joint == j) {
+                    t.geometry.dir.clone_from(&g.dir);
+                    t.geometry.load.clone_from(&g.load);
+                    holds_fixed[used] = true;
+                }
+                used += 1;
+                (t.joint, t.law, t.constant) = (j, law, f.constant);
+                for (e, &(i, d)) in t.geometry.dir.iter_mut().zip(&g.dir) {
+                    b[i] += constant * d;
+                    e.1 = d * s;
+                }
+                continue;
+            }
+            // A moving joint's geometry goes straight into its term; the others' into `unit`.
             let geometry = if term {
                 if used == terms.len() {
                     terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
@@ -151,7 +200,9 @@ impl Equations {
                         law,
                         constant: f.constant,
                     }));
+                    holds_fixed.push(false);
                 }
+                holds_fixed[used] = false;
                 let t = &mut terms[used];
                 used += 1;
                 (t.joint, t.law, t.constant) = (j, law, f.constant);
@@ -165,9 +216,6 @@ impl Equations {
                     *row = red.reduce_row(row);
                 }
             }
-            // Load-independent parts go to the right-hand side: damping, and the constant friction
-            // of joints without a load-dependent law.
-            let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };
             for &(i, d) in &geometry.dir {
                 b[i] += constant * d;
             }
@@ -185,7 +233,28 @@ impl Equations {
             }
         }
         spare_terms.extend(terms.drain(used..));
+        holds_fixed.truncate(used);
     }
+}
+
+/// Per joint of `scene`, its friction geometry when the model says it is the same at every
+/// configuration (computed here, at `kin`'s, which is as good as any), else None.
+fn fixed_geometries(scene: &Scene, kin: &Kinematics) -> Vec<Option<FrictionGeometry>> {
+    let model = scene.model.as_ref();
+    let (q, v) = (kin.q.as_slice(), kin.v.as_slice());
+    scene
+        .friction
+        .iter()
+        .enumerate()
+        .map(|(j, f)| {
+            let law = f.law?;
+            model.friction_geometry_is_fixed(j, &law).then(|| {
+                let mut g = FrictionGeometry::default();
+                model.friction_geometry_at(j, &law, q, v, &kin.eval, &mut g);
+                g
+            })
+        })
+        .collect()
 }
 
 /// Largest link angular speed, and largest point speed (centre of mass speed plus angular speed

@@ -221,6 +221,13 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     ) {
         self.friction_geometry(joint, law, q, eval, out)
     }
+    /// Whether the friction geometry of `joint` under `law` is the same at every configuration,
+    /// bit for bit (a planar revolute joint's journal: its direction is the bodies' rotation
+    /// coordinates, its load rows the constant unit entries of its coincidence rows), so that the
+    /// hot loop may compute it once and keep it. False by default.
+    fn friction_geometry_is_fixed(&self, _joint: JointId, _law: &LoadLaw) -> bool {
+        false
+    }
     /// Gravity and the inertia terms: out = Qᵉ(gravity) + Q* − M·v̇ (length nv).
     fn inertia_and_gravity(
         &self,

@@ -442,6 +442,20 @@ impl Model for PlanarModel {
         }
     }
 
+    /// A journal of a rotational joint whose rows are all point coincidences: its direction is
+    /// ±σ on the bodies' rotation coordinates, and its load rows are the entries of φ_q on the
+    /// reacting body's translations, which a coincidence row writes as the constant ±e (the unit
+    /// vector of its axis) at every configuration.
+    fn friction_geometry_is_fixed(&self, joint: JointId, law: &LoadLaw) -> bool {
+        let pj = &self.joints[joint];
+        pj.kind != JointKind::Prismatic
+            && !matches!(law, LoadLaw::Guide { .. })
+            && pj
+                .rows
+                .range()
+                .all(|r| matches!(self.rows[r], Row::Coincident { .. }))
+    }
+
     /// [`Model::joint_coordinate`] with the rotations the evaluation at `q` cached (bit for bit
     /// the same values): a prismatic joint's coordinate otherwise takes a sine and cosine a body.
     fn joint_coordinate_at(
@@ -453,8 +467,8 @@ impl Model for PlanarModel {
     ) -> Option<(f64, f64)> {
         // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval` (and inline:
         // the call and the copy of the coordinate cost more than an angle's arithmetic).
-        match self.joints[joint].coordinate.as_ref()? {
-            &Coordinate::Angle {
+        match *self.joints[joint].coordinate.as_ref()? {
+            Coordinate::Angle {
                 i,
                 j,
                 sigma,
@@ -466,7 +480,7 @@ impl Model for PlanarModel {
                     sigma * (angle(j, v) - angle(i, v)),
                 ))
             }
-            &Coordinate::Slide {
+            Coordinate::Slide {
                 i,
                 si,
                 u,
