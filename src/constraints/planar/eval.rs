@@ -424,11 +424,27 @@ impl Model for PlanarModel {
         let (load0, load1) = (entries(load0, rows), entries(load1, rows));
         match law {
             LoadLaw::Guide { .. } => {
-                let w = self.reaction_map(pj, q, eval);
+                // `reaction_map`'s columns, one row at a time (no matrix: this is half the cost
+                // of a guide's geometry), projected on the normal.
+                let reacting = Self::reacting_body(pj);
+                let p = self.point_at(pj.child, pj.sc, q, eval);
                 let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
-                    load0[k] = (c, normal.x * w[(0, k)] + normal.y * w[(1, k)]);
-                    load1[k] = (c, w[(2, k)]);
+                    let [w0, w1, w2] = match reacting {
+                        Some((body, sign)) => {
+                            let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
+                            let g = body_entries(&eval.jac, c, body);
+                            let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
+                            [
+                                sign * fx,
+                                sign * fy,
+                                sign * (mz - cross(d, Vector2::new(fx, fy))),
+                            ]
+                        }
+                        None => [0.0; 3],
+                    };
+                    load0[k] = (c, normal.x * w0 + normal.y * w1);
+                    load1[k] = (c, w2);
                 }
             }
             // The journal; the spatial laws are never chosen for a planar scene.
