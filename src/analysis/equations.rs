@@ -179,12 +179,12 @@ impl Equations {
                 }
                 let t = &mut terms[used];
                 if !(holds_fixed[used] && t.joint == j) {
+                    (t.joint, t.law, t.constant) = (j, law, f.constant);
                     t.geometry.dir.clone_from(&g.dir);
                     t.geometry.load.clone_from(&g.load);
                     holds_fixed[used] = true;
                 }
                 used += 1;
-                (t.joint, t.law, t.constant) = (j, law, f.constant);
                 for (e, &(i, d)) in t.geometry.dir.iter_mut().zip(&g.dir) {
                     b[i] += constant * d;
                     e.1 = d * s;

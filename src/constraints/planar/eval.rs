@@ -104,6 +104,22 @@ impl PlanarModel {
         }
     }
 
+    /// [`BodyState::of`] with A(φ) from the evaluation at `q` when it has it (the same state, bit
+    /// for bit, without the sine and cosine).
+    #[inline(always)]
+    fn state_at(body: BodyRef, q: &[f64], v: &[f64], eval: &ConstraintEval) -> BodyState {
+        match body {
+            None => BodyState::GROUND,
+            Some(b) => BodyState {
+                r: Vector2::new(q[3 * b], q[3 * b + 1]),
+                phi: q[3 * b + 2],
+                rd: Vector2::new(v[3 * b], v[3 * b + 1]),
+                omega: v[3 * b + 2],
+                a: Self::rotation(b, q, eval),
+            },
+        }
+    }
+
     /// The body and body-fixed vector of a point given in a link's frame (or the world).
     pub fn attach(&self, link: Option<LinkId>, p: &Vector3<f64>) -> (BodyRef, Vector2<f64>) {
         match link {
@@ -504,17 +520,7 @@ impl Model for PlanarModel {
                 sj,
                 offset,
             } => {
-                let state = |b: BodyRef| match b {
-                    None => BodyState::GROUND,
-                    Some(b) => BodyState {
-                        r: Vector2::new(q[3 * b], q[3 * b + 1]),
-                        phi: q[3 * b + 2],
-                        rd: Vector2::new(v[3 * b], v[3 * b + 1]),
-                        omega: v[3 * b + 2],
-                        a: Self::rotation(b, q, eval),
-                    },
-                };
-                let (bi, bj) = (state(i), state(j));
+                let (bi, bj) = (Self::state_at(i, q, v, eval), Self::state_at(j, q, v, eval));
                 let uv = bi.a * u;
                 let d = bj.point(sj) - bi.point(si);
                 let dd = bj.point_velocity(sj) - bi.point_velocity(si);
