@@ -2,8 +2,8 @@
 //! they replace, bit for bit: the joint coordinates, point forces and friction geometry from the
 //! rotations the kinematics cached (`Model::*_at`), the friction geometry written over storage
 //! of another joint, the geometries the model declares fixed (`Model::friction_geometry_is_fixed`,
-//! kept from the first sample) the same at every sample, and a periodic load table within and
-//! beyond its first period.
+//! kept from the first sample) the same at every sample, the cheap speed bounds above the speed
+//! scales, and a periodic load table within and beyond its first period.
 //!
 //! The shortcuts must not change a report: the comparisons are exact (`to_bits`), at every
 //! sample of the shipped slider-crank and four-bar, planar models whose prismatic and revolute
@@ -112,6 +112,12 @@ fn check_shortcuts(robot: &str) {
                 "{robot} sample {k}: point force"
             );
         }
+        // The cheap bounds of the speed scales bound them (the at-rest test relies on it).
+        let (bounds, scales) = (model.speed_bounds(q, v), model.speed_scales(q, v));
+        assert!(
+            bounds.0 >= scales.0 && bounds.1 >= scales.1,
+            "{robot} sample {k}: {bounds:?} {scales:?}"
+        );
         checked += 1;
     }
     assert!(checked > 10, "{robot}: {checked} samples");

@@ -113,7 +113,7 @@ impl Equations {
                 x.resize(nj, 0.0);
             }
         }
-        let (omega_scale, v_scale) = velocity_scales(model, q, v);
+        let mut scales = RestScales::new(model, q, v);
         if self.fixed.len() != nj {
             self.fixed = fixed_geometries(scene, kin);
         }
@@ -149,11 +149,12 @@ impl Equations {
                 continue;
             }
             let prismatic = scene.mechanism.joints[j].kind == JointKind::Prismatic;
-            let (s, at_rest) = friction::direction(
-                rate,
-                f.stiction_velocity,
-                ZERO_SPEED * if prismatic { v_scale } else { omega_scale },
-            );
+            let zero = if f.stiction_velocity > 0.0 {
+                0.0 // (not used by the ramp)
+            } else {
+                scales.zero(model, q, v, rate, prismatic)
+            };
+            let (s, at_rest) = friction::direction(rate, f.stiction_velocity, zero);
             signs[j] = s;
             if at_rest && (f.law.is_some() || f.constant > 0.0) {
                 flags.push(format!(
@@ -257,9 +258,38 @@ fn fixed_geometries(scene: &Scene, kin: &Kinematics) -> Vec<Option<FrictionGeome
         .collect()
 }
 
-/// Largest link angular speed, and largest point speed (centre of mass speed plus angular speed
-/// times the length scale): the scales against which a relative velocity counts as zero.
-fn velocity_scales(model: &dyn Model, q: &[f64], v: &[f64]) -> (f64, f64) {
-    let (omega, speed) = model.speed_scales(q, v);
-    (omega, speed + omega * model.length_scale())
+/// The speeds against which a relative velocity counts as zero: the largest link angular speed
+/// (rotational joints), and the largest point speed, centre of mass speed plus angular speed times
+/// the length scale (prismatic joints); [`ZERO_SPEED`] times those.
+///
+/// A rate well above the threshold of the model's cheap upper bounds ([`Model::speed_bounds`]) is
+/// above the exact threshold too: it gets 0 for a threshold (the same verdict, not at rest), and
+/// the exact scales ([`Model::speed_scales`], a `hypot` a body in the plane) are only taken, once
+/// a sample, for a rate near them (a reversal).
+struct RestScales {
+    /// From the bounds, twice (a margin for `hypot`'s rounding).
+    bound: (f64, f64),
+    /// The exact ones, once asked.
+    exact: Option<(f64, f64)>,
+}
+
+impl RestScales {
+    fn new(model: &dyn Model, q: &[f64], v: &[f64]) -> Self {
+        let (omega, speed) = model.speed_bounds(q, v);
+        let bound = (2.0 * omega, 2.0 * (speed + omega * model.length_scale()));
+        Self { bound, exact: None }
+    }
+
+    /// The zero-speed threshold for `rate`: the exact one, or 0 when `rate` is above it anyway.
+    fn zero(&mut self, model: &dyn Model, q: &[f64], v: &[f64], rate: f64, prismatic: bool) -> f64 {
+        let pick = |(omega, speed): (f64, f64)| if prismatic { speed } else { omega };
+        if rate.abs() > ZERO_SPEED * pick(self.bound) {
+            return 0.0;
+        }
+        let exact = *self.exact.get_or_insert_with(|| {
+            let (omega, speed) = model.speed_scales(q, v);
+            (omega, speed + omega * model.length_scale())
+        });
+        ZERO_SPEED * pick(exact)
+    }
 }

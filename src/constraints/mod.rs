@@ -281,6 +281,12 @@ pub trait Model: std::fmt::Debug + Send + Sync {
                 (w.max(m.angular_velocity.norm()), s.max(m.velocity.norm()))
             })
     }
+    /// Upper bounds of [`Model::speed_scales`] (each at least the scale itself), cheaper to get:
+    /// a relative velocity above its bound's threshold is not at rest whatever the exact scale,
+    /// which the hot loop then does not need. The default is the scales themselves.
+    fn speed_bounds(&self, q: &[f64], v: &[f64]) -> (f64, f64) {
+        self.speed_scales(q, v)
+    }
     /// Components of a world vector the model cannot represent (out of the plane), for warnings.
     fn out_of_model(&self, v: &Vector3<f64>) -> f64;
     /// The model as a tree of square blocks, parents before children, when it is one: every

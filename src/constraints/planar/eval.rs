@@ -631,6 +631,13 @@ impl Model for PlanarModel {
         })
     }
 
+    /// The angular speed as it is; |ẋ| + |ẏ| for the speed, at least `hypot` (no square root).
+    fn speed_bounds(&self, _q: &[f64], v: &[f64]) -> (f64, f64) {
+        v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
+            (w.max(b[2].abs()), s.max(b[0].abs() + b[1].abs()))
+        })
+    }
+
     fn out_of_model(&self, v: &Vector3<f64>) -> f64 {
         self.frame.n.dot(v)
     }
