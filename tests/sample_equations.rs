@@ -65,6 +65,8 @@ fn check_shortcuts(robot: &str) {
             .unwrap();
         let kin = &analysis.kin;
         let (q, v) = (kin.q.as_slice(), kin.v.as_slice());
+        let mut all = vec![None; joints];
+        model.joint_coordinates_at(q, v, &kin.eval, &mut all);
         for (j, fixed) in fixed.iter_mut().enumerate() {
             let plain = model.joint_coordinate(j, q, v);
             let cached = model.joint_coordinate_at(j, q, v, &kin.eval);
@@ -72,6 +74,11 @@ fn check_shortcuts(robot: &str) {
                 plain.map(|(p, r)| (p.to_bits(), r.to_bits())),
                 cached.map(|(p, r)| (p.to_bits(), r.to_bits())),
                 "{robot} sample {k} joint {j}: coordinate"
+            );
+            assert_eq!(
+                plain.map(|(p, r)| (p.to_bits(), r.to_bits())),
+                all[j].map(|(p, r)| (p.to_bits(), r.to_bits())),
+                "{robot} sample {k} joint {j}: coordinates of all joints at once"
             );
             for law in [
                 LoadLaw::Journal { arm: 0.01 },

@@ -30,6 +30,8 @@ pub(super) struct Equations {
     pub resting: Vec<FrictionTerm>,
     /// The friction sign of every joint (0 without friction or at rest).
     pub signs: Vec<f64>,
+    /// Every joint's position and rate (None: no coordinate), for this sample.
+    coordinates: Vec<Option<(f64, f64)>>,
     /// Scratch for the friction geometry of a joint that has no term.
     unit: FrictionGeometry,
     /// Terms not used by this sample, kept with their storage for the next.
@@ -114,6 +116,8 @@ impl Equations {
             }
         }
         let mut scales = RestScales::new(model, q, v);
+        self.coordinates.resize(nj, None);
+        model.joint_coordinates_at(q, v, &kin.eval, &mut self.coordinates);
         if self.fixed.len() != nj {
             self.fixed = fixed_geometries(scene, kin);
         }
@@ -126,6 +130,7 @@ impl Equations {
             spare_terms,
             fixed,
             holds_fixed,
+            coordinates,
         } = self;
         resting.clear();
         // (A failed sample loses its terms: then none holds a fixed geometry.)
@@ -141,7 +146,7 @@ impl Equations {
         let mut used = 0;
         for (j, f) in scene.friction.iter().enumerate() {
             (rel[j], signs[j]) = (0.0, 0.0);
-            let Some((_, rate)) = model.joint_coordinate_at(j, q, v, &kin.eval) else {
+            let Some((_, rate)) = coordinates[j] else {
                 continue;
             };
             rel[j] = rate;

@@ -188,6 +188,20 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     ) -> Option<(f64, f64)> {
         self.joint_coordinate(joint, q, v)
     }
+    /// [`Model::joint_coordinate_at`] of every joint, into `out` (one entry per joint): one call a
+    /// sample instead of one a joint, which on a small mechanism costs more than an angle's
+    /// arithmetic.
+    fn joint_coordinates_at(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+        out: &mut [Option<(f64, f64)>],
+    ) {
+        for (joint, c) in out.iter_mut().enumerate() {
+            *c = self.joint_coordinate_at(joint, q, v, eval);
+        }
+    }
     /// The reaction of the parent on the child at the child's joint point, world frame, from the
     /// joint's multipliers: (force, moment).
     fn reaction(

@@ -104,6 +104,51 @@ impl PlanarModel {
         }
     }
 
+    /// [`Model::joint_coordinate`] with the rotations the evaluation at `q` cached (bit for bit
+    /// the same values): a prismatic joint's coordinate otherwise takes a sine and cosine a body.
+    #[inline(always)]
+    fn coordinate_at(
+        &self,
+        joint: JointId,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+    ) -> Option<(f64, f64)> {
+        // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval` (and inline:
+        // the call and the copy of the coordinate cost more than an angle's arithmetic).
+        match *self.joints[joint].coordinate.as_ref()? {
+            Coordinate::Angle {
+                i,
+                j,
+                sigma,
+                offset,
+            } => {
+                let angle = |b: BodyRef, x: &[f64]| b.map_or(0.0, |b| x[3 * b + 2]);
+                Some((
+                    offset + sigma * (angle(j, q) - angle(i, q)),
+                    sigma * (angle(j, v) - angle(i, v)),
+                ))
+            }
+            Coordinate::Slide {
+                i,
+                si,
+                u,
+                j,
+                sj,
+                offset,
+            } => {
+                let (bi, bj) = (Self::state_at(i, q, v, eval), Self::state_at(j, q, v, eval));
+                let uv = bi.a * u;
+                let d = bj.point(sj) - bi.point(si);
+                let dd = bj.point_velocity(sj) - bi.point_velocity(si);
+                Some((
+                    offset + uv.dot(&d),
+                    uv.dot(&dd) + perp(uv).dot(&d) * bi.omega,
+                ))
+            }
+        }
+    }
+
     /// [`BodyState::of`] with A(φ) from the evaluation at `q` when it has it (the same state, bit
     /// for bit, without the sine and cosine).
     #[inline(always)]
@@ -497,38 +542,18 @@ impl Model for PlanarModel {
         v: &[f64],
         eval: &ConstraintEval,
     ) -> Option<(f64, f64)> {
-        // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval` (and inline:
-        // the call and the copy of the coordinate cost more than an angle's arithmetic).
-        match *self.joints[joint].coordinate.as_ref()? {
-            Coordinate::Angle {
-                i,
-                j,
-                sigma,
-                offset,
-            } => {
-                let angle = |b: BodyRef, x: &[f64]| b.map_or(0.0, |b| x[3 * b + 2]);
-                Some((
-                    offset + sigma * (angle(j, q) - angle(i, q)),
-                    sigma * (angle(j, v) - angle(i, v)),
-                ))
-            }
-            Coordinate::Slide {
-                i,
-                si,
-                u,
-                j,
-                sj,
-                offset,
-            } => {
-                let (bi, bj) = (Self::state_at(i, q, v, eval), Self::state_at(j, q, v, eval));
-                let uv = bi.a * u;
-                let d = bj.point(sj) - bi.point(si);
-                let dd = bj.point_velocity(sj) - bi.point_velocity(si);
-                Some((
-                    offset + uv.dot(&d),
-                    uv.dot(&dd) + perp(uv).dot(&d) * bi.omega,
-                ))
-            }
+        self.coordinate_at(joint, q, v, eval)
+    }
+
+    fn joint_coordinates_at(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+        out: &mut [Option<(f64, f64)>],
+    ) {
+        for (joint, c) in out.iter_mut().enumerate() {
+            *c = self.coordinate_at(joint, q, v, eval);
         }
     }
 
