@@ -175,6 +175,33 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     }
     /// Position and rate of a revolute, continuous or prismatic joint.
     fn joint_coordinate(&self, joint: JointId, q: &[f64], v: &[f64]) -> Option<(f64, f64)>;
+    /// [`Model::joint_coordinate`] at the configuration of the evaluation `eval` (made at this
+    /// `q`), the same values bit for bit: a model may take what the evaluation cached (the bodies'
+    /// rotations) rather than recompute it, as the hot loop asks every joint at every sample. The
+    /// default ignores `eval`.
+    fn joint_coordinate_at(
+        &self,
+        joint: JointId,
+        q: &[f64],
+        v: &[f64],
+        _eval: &ConstraintEval,
+    ) -> Option<(f64, f64)> {
+        self.joint_coordinate(joint, q, v)
+    }
+    /// [`Model::joint_coordinate_at`] of every joint, into `out` (one entry per joint): one call a
+    /// sample instead of one a joint, which on a small mechanism costs more than an angle's
+    /// arithmetic.
+    fn joint_coordinates_at(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+        out: &mut [Option<(f64, f64)>],
+    ) {
+        for (joint, c) in out.iter_mut().enumerate() {
+            *c = self.joint_coordinate_at(joint, q, v, eval);
+        }
+    }
     /// The reaction of the parent on the child at the child's joint point, world frame, from the
     /// joint's multipliers: (force, moment).
     fn reaction(
@@ -208,6 +235,13 @@ pub trait Model: std::fmt::Debug + Send + Sync {
     ) {
         self.friction_geometry(joint, law, q, eval, out)
     }
+    /// Whether the friction geometry of `joint` under `law` is the same at every configuration,
+    /// bit for bit (a planar revolute joint's journal: its direction is the bodies' rotation
+    /// coordinates, its load rows the constant unit entries of its coincidence rows), so that the
+    /// hot loop may compute it once and keep it. False by default.
+    fn friction_geometry_is_fixed(&self, _joint: JointId, _law: &LoadLaw) -> bool {
+        false
+    }
     /// Gravity and the inertia terms: out = Qᵉ(gravity) + Q* − M·v̇ (length nv).
     fn inertia_and_gravity(
         &self,
@@ -226,6 +260,20 @@ pub trait Model: std::fmt::Debug + Send + Sync {
         q: &[f64],
         out: &mut [f64],
     );
+    /// [`Model::add_point_force`] at the configuration of the evaluation `eval` (made at this
+    /// `q`), the same sums bit for bit, from what the evaluation cached where the model can (the
+    /// bodies' rotations). The default ignores `eval`.
+    fn add_point_force_at(
+        &self,
+        link: Option<LinkId>,
+        point: &Vector3<f64>,
+        f: &Vector3<f64>,
+        q: &[f64],
+        _eval: &ConstraintEval,
+        out: &mut [f64],
+    ) {
+        self.add_point_force(link, point, f, q, out)
+    }
     /// World position and velocity of a point of a link (link frame; None = world).
     fn point_motion(
         &self,
@@ -246,6 +294,12 @@ pub trait Model: std::fmt::Debug + Send + Sync {
             .fold((0.0f64, 0.0f64), |(w, s), (_, m)| {
                 (w.max(m.angular_velocity.norm()), s.max(m.velocity.norm()))
             })
+    }
+    /// Upper bounds of [`Model::speed_scales`] (each at least the scale itself), cheaper to get:
+    /// a relative velocity above its bound's threshold is not at rest whatever the exact scale,
+    /// which the hot loop then does not need. The default is the scales themselves.
+    fn speed_bounds(&self, q: &[f64], v: &[f64]) -> (f64, f64) {
+        self.speed_scales(q, v)
     }
     /// Components of a world vector the model cannot represent (out of the plane), for warnings.
     fn out_of_model(&self, v: &Vector3<f64>) -> f64;

@@ -2,9 +2,10 @@
 
 use super::body::{cross, perp, rot, BodyRef, BodyState};
 use super::equations::Pin;
-use super::{PlanarJoint, PlanarModel, Row, RowBlock};
+use super::{Coordinate, PlanarJoint, PlanarModel, Row, RowBlock};
 use crate::constraints::{
     ConstraintEval, DriverRow, EvalParts, FrictionGeometry, Jacobian, LinkMotion, Model, RowRange,
+    SparseVec,
 };
 use crate::friction::LoadLaw;
 use crate::model::{JointId, JointKind, LinkId};
@@ -103,6 +104,67 @@ impl PlanarModel {
         }
     }
 
+    /// [`Model::joint_coordinate`] with the rotations the evaluation at `q` cached (bit for bit
+    /// the same values): a prismatic joint's coordinate otherwise takes a sine and cosine a body.
+    #[inline(always)]
+    fn coordinate_at(
+        &self,
+        joint: JointId,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+    ) -> Option<(f64, f64)> {
+        // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval` (and inline:
+        // the call and the copy of the coordinate cost more than an angle's arithmetic).
+        match *self.joints[joint].coordinate.as_ref()? {
+            Coordinate::Angle {
+                i,
+                j,
+                sigma,
+                offset,
+            } => {
+                let angle = |b: BodyRef, x: &[f64]| b.map_or(0.0, |b| x[3 * b + 2]);
+                Some((
+                    offset + sigma * (angle(j, q) - angle(i, q)),
+                    sigma * (angle(j, v) - angle(i, v)),
+                ))
+            }
+            Coordinate::Slide {
+                i,
+                si,
+                u,
+                j,
+                sj,
+                offset,
+            } => {
+                let (bi, bj) = (Self::state_at(i, q, v, eval), Self::state_at(j, q, v, eval));
+                let uv = bi.a * u;
+                let d = bj.point(sj) - bi.point(si);
+                let dd = bj.point_velocity(sj) - bi.point_velocity(si);
+                Some((
+                    offset + uv.dot(&d),
+                    uv.dot(&dd) + perp(uv).dot(&d) * bi.omega,
+                ))
+            }
+        }
+    }
+
+    /// [`BodyState::of`] with A(φ) from the evaluation at `q` when it has it (the same state, bit
+    /// for bit, without the sine and cosine).
+    #[inline(always)]
+    fn state_at(body: BodyRef, q: &[f64], v: &[f64], eval: &ConstraintEval) -> BodyState {
+        match body {
+            None => BodyState::GROUND,
+            Some(b) => BodyState {
+                r: Vector2::new(q[3 * b], q[3 * b + 1]),
+                phi: q[3 * b + 2],
+                rd: Vector2::new(v[3 * b], v[3 * b + 1]),
+                omega: v[3 * b + 2],
+                a: Self::rotation(b, q, eval),
+            },
+        }
+    }
+
     /// The body and body-fixed vector of a point given in a link's frame (or the world).
     pub fn attach(&self, link: Option<LinkId>, p: &Vector3<f64>) -> (BodyRef, Vector2<f64>) {
         match link {
@@ -124,32 +186,41 @@ impl PlanarModel {
         q: &[f64],
         out: &mut [f64],
     ) {
+        self.add_plane_force_with(body, s, f, |b| rot(q[3 * b + 2]), q, out)
+    }
+
+    /// [`Self::add_plane_force`] with body b's rotation A(φ) from `rotation(b)` (the
+    /// evaluation's, when the caller has it).
+    #[inline]
+    fn add_plane_force_with(
+        &self,
+        body: BodyRef,
+        s: Vector2<f64>,
+        f: Vector2<f64>,
+        rotation: impl Fn(usize) -> Matrix2<f64>,
+        _q: &[f64],
+        out: &mut [f64],
+    ) {
         if let Some(b) = body {
-            let arm = rot(q[3 * b + 2]) * s;
+            let arm = rotation(b) * s;
             out[3 * b] += f.x;
             out[3 * b + 1] += f.y;
             out[3 * b + 2] += cross(arm, f);
         }
     }
-
-    /// Adds a plane force applied at a world (plane) point `p`.
-    fn add_force_at_point(
-        body: BodyRef,
-        p: Vector2<f64>,
-        f: Vector2<f64>,
-        q: &[f64],
-        out: &mut SparseOut,
-    ) {
-        if let Some(b) = body {
-            let arm = p - Vector2::new(q[3 * b], q[3 * b + 1]);
-            out.push((3 * b, f.x));
-            out.push((3 * b + 1, f.y));
-            out.push((3 * b + 2, cross(arm, f)));
-        }
-    }
 }
 
-type SparseOut = Vec<(usize, f64)>;
+/// `v` as `n` entries to be written over, keeping its storage (and its values, which the caller
+/// overwrites) when it has that length already: a joint's friction geometry has the same pattern
+/// at every sample.
+#[inline]
+fn entries(v: &mut SparseVec, n: usize) -> &mut [(usize, f64)] {
+    if v.len() != n {
+        v.clear();
+        v.resize(n, (0, 0.0));
+    }
+    v
+}
 
 impl PlanarModel {
     /// Hands every row once, in order, to `pin` (rows r and r + 1 of a point coincidence together,
@@ -384,50 +455,120 @@ impl Model for PlanarModel {
         out: &mut FrictionGeometry,
     ) {
         let pj = &self.joints[joint];
-        out.dir.clear();
+        // The entries are written over `out`'s own (a joint's pattern is the same at every sample,
+        // so that the hot loop only overwrites values; pushing them one at a time, or copying them
+        // in from an array, was most of this function's cost).
+        let bodies = pj.child.is_some() as usize + pj.parent.is_some() as usize;
+        // Unit friction on the child along/about the axis, and its reaction on the parent.
+        match pj.kind {
+            JointKind::Prismatic => {
+                let u = Self::rotation_at(pj.parent, q, eval) * pj.u;
+                let p = self.point_at(pj.child, pj.sc, q, eval);
+                let dir = entries(&mut out.dir, 3 * bodies);
+                let mut at = 0;
+                for (body, f) in [(pj.child, u), (pj.parent, -u)] {
+                    if let Some(b) = body {
+                        let arm = p - Vector2::new(q[3 * b], q[3 * b + 1]);
+                        dir[at..at + 3].copy_from_slice(&[
+                            (3 * b, f.x),
+                            (3 * b + 1, f.y),
+                            (3 * b + 2, cross(arm, f)),
+                        ]);
+                        at += 3;
+                    }
+                }
+            }
+            _ => {
+                let dir = entries(&mut out.dir, bodies);
+                let mut at = 0;
+                for (body, sigma) in [(pj.child, pj.sigma), (pj.parent, -pj.sigma)] {
+                    if let Some(b) = body {
+                        dir[at] = (3 * b + 2, sigma);
+                        at += 1;
+                    }
+                }
+            }
+        }
+        // The load vector: (Fx, Fy) for a journal, (N, M) for a guide; one entry per row.
         if out.load.len() != 2 {
             out.load.resize(2, Vec::new());
         }
         let [load0, load1] = &mut out.load[..] else {
             unreachable!("two load rows")
         };
-        load0.clear();
-        load1.clear();
-        // Unit friction on the child along/about the axis, and its reaction on the parent.
-        match pj.kind {
-            JointKind::Prismatic => {
-                let u = Self::rotation_at(pj.parent, q, eval) * pj.u;
-                let p = self.point_at(pj.child, pj.sc, q, eval);
-                Self::add_force_at_point(pj.child, p, u, q, &mut out.dir);
-                Self::add_force_at_point(pj.parent, p, -u, q, &mut out.dir);
-            }
-            _ => match (pj.child, pj.parent) {
-                (Some(c), Some(p)) => out
-                    .dir
-                    .extend_from_slice(&[(3 * c + 2, pj.sigma), (3 * p + 2, -pj.sigma)]),
-                (Some(c), None) => out.dir.push((3 * c + 2, pj.sigma)),
-                (None, Some(p)) => out.dir.push((3 * p + 2, -pj.sigma)),
-                (None, None) => {}
-            },
-        }
-        // The load vector: (Fx, Fy) for a journal, (N, M) for a guide.
+        let rows = pj.rows.len;
+        let (load0, load1) = (entries(load0, rows), entries(load1, rows));
         match law {
             LoadLaw::Guide { .. } => {
-                let w = self.reaction_map(pj, q, eval);
+                // `reaction_map`'s columns, one row at a time (no matrix: this is half the cost
+                // of a guide's geometry), projected on the normal.
+                let reacting = Self::reacting_body(pj);
+                let p = self.point_at(pj.child, pj.sc, q, eval);
                 let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
                 for (k, c) in pj.rows.range().enumerate() {
-                    load0.push((c, normal.x * w[(0, k)] + normal.y * w[(1, k)]));
-                    load1.push((c, w[(2, k)]));
+                    let [w0, w1, w2] = match reacting {
+                        Some((body, sign)) => {
+                            let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
+                            let g = body_entries(&eval.jac, c, body);
+                            let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
+                            [
+                                sign * fx,
+                                sign * fy,
+                                sign * (mz - cross(d, Vector2::new(fx, fy))),
+                            ]
+                        }
+                        None => [0.0; 3],
+                    };
+                    load0[k] = (c, normal.x * w0 + normal.y * w1);
+                    load1[k] = (c, w2);
                 }
             }
             // The journal; the spatial laws are never chosen for a planar scene.
             _ => {
                 let w = Self::force_map(pj, eval);
-                for (wk, c) in w.iter().zip(pj.rows.range()) {
-                    load0.push((c, wk[0]));
-                    load1.push((c, wk[1]));
+                for (k, (wk, c)) in w.iter().zip(pj.rows.range()).enumerate() {
+                    load0[k] = (c, wk[0]);
+                    load1[k] = (c, wk[1]);
                 }
             }
+        }
+    }
+
+    /// A journal of a rotational joint whose rows are all point coincidences: its direction is
+    /// ±σ on the bodies' rotation coordinates, and its load rows are the entries of φ_q on the
+    /// reacting body's translations, which a coincidence row writes as the constant ±e (the unit
+    /// vector of its axis) at every configuration.
+    fn friction_geometry_is_fixed(&self, joint: JointId, law: &LoadLaw) -> bool {
+        let pj = &self.joints[joint];
+        pj.kind != JointKind::Prismatic
+            && !matches!(law, LoadLaw::Guide { .. })
+            && pj
+                .rows
+                .range()
+                .all(|r| matches!(self.rows[r], Row::Coincident { .. }))
+    }
+
+    /// [`Model::joint_coordinate`] with the rotations the evaluation at `q` cached (bit for bit
+    /// the same values): a prismatic joint's coordinate otherwise takes a sine and cosine a body.
+    fn joint_coordinate_at(
+        &self,
+        joint: JointId,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+    ) -> Option<(f64, f64)> {
+        self.coordinate_at(joint, q, v, eval)
+    }
+
+    fn joint_coordinates_at(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        eval: &ConstraintEval,
+        out: &mut [Option<(f64, f64)>],
+    ) {
+        for (joint, c) in out.iter_mut().enumerate() {
+            *c = self.coordinate_at(joint, q, v, eval);
         }
     }
 
@@ -440,10 +581,17 @@ impl Model for PlanarModel {
         out: &mut [f64],
     ) {
         let g = self.frame.to_plane(gravity);
-        for (i, body) in self.bodies.iter().enumerate() {
-            out[3 * i] = body.mass * (g.x - vdot[3 * i]);
-            out[3 * i + 1] = body.mass * (g.y - vdot[3 * i + 1]);
-            out[3 * i + 2] = -body.inertia * vdot[3 * i + 2];
+        // By chunks of a body's three coordinates: no index checks in the loop.
+        let (out, vdot) = (&mut out[..self.nv()], &vdot[..self.nv()]);
+        for ((body, o), a) in self
+            .bodies
+            .iter()
+            .zip(out.chunks_exact_mut(3))
+            .zip(vdot.chunks_exact(3))
+        {
+            o[0] = body.mass * (g.x - a[0]);
+            o[1] = body.mass * (g.y - a[1]);
+            o[2] = -body.inertia * a[2];
         }
     }
 
@@ -457,6 +605,20 @@ impl Model for PlanarModel {
     ) {
         let (body, s) = self.attach(link, point);
         self.add_plane_force(body, s, self.frame.to_plane(f), q, out);
+    }
+
+    fn add_point_force_at(
+        &self,
+        link: Option<LinkId>,
+        point: &Vector3<f64>,
+        f: &Vector3<f64>,
+        q: &[f64],
+        eval: &ConstraintEval,
+        out: &mut [f64],
+    ) {
+        let (body, s) = self.attach(link, point);
+        let a = |b: usize| Self::rotation(b, q, eval);
+        self.add_plane_force_with(body, s, self.frame.to_plane(f), a, q, out);
     }
 
     fn point_motion(
@@ -506,6 +668,13 @@ impl Model for PlanarModel {
         // Plane coordinates map to the world by a rotation: the speeds are those in the plane.
         v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
             (w.max(b[2].abs()), s.max(b[0].hypot(b[1])))
+        })
+    }
+
+    /// The angular speed as it is; |ẋ| + |ẏ| for the speed, at least `hypot` (no square root).
+    fn speed_bounds(&self, _q: &[f64], v: &[f64]) -> (f64, f64) {
+        v.chunks_exact(3).fold((0.0f64, 0.0f64), |(w, s), b| {
+            (w.max(b[2].abs()), s.max(b[0].abs() + b[1].abs()))
         })
     }
 
