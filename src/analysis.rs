@@ -95,6 +95,8 @@ struct Scratch {
     pure: DVector<f64>,
     /// The friction range's problem at a joint at rest: its terms, b and multipliers.
     range: (Vec<FrictionTerm>, DVector<f64>, DVector<f64>),
+    /// Its start: the sample's friction magnitudes and none at the joint at rest.
+    range_start: Vec<f64>,
 }
 
 /// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
@@ -198,6 +200,7 @@ impl<'s> Analysis<'s> {
                 lambda: DVector::zeros(model.nv()),
                 pure: DVector::zeros(model.nv()),
                 range: (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
+                range_start: Vec::new(),
             },
         }
     }
@@ -662,6 +665,19 @@ impl<'s> Analysis<'s> {
                 &mut self.scratch.range,
                 (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
             );
+            // Newton starts at the sample's solution: its magnitudes when the solve took the
+            // magnitude form (λ = λ₀ + W f is the same point with a zero magnitude at the joint
+            // at rest), else its multipliers.
+            let start = &mut self.scratch.range_start;
+            start.clear();
+            let in_magnitudes = match self.solver.magnitudes() {
+                Some(f) if f.len() == problem.terms.len() => {
+                    start.extend_from_slice(f);
+                    start.push(0.0);
+                    true
+                }
+                _ => false,
+            };
             for rest in &resting {
                 let (mut bounds, mut found) = ([0.0; 2], 0);
                 for side in [1.0, -1.0] {
@@ -681,7 +697,11 @@ impl<'s> Analysis<'s> {
                         &with,
                         Method::Newton,
                         opts.criterion,
-                        solve::Start::Multipliers,
+                        if in_magnitudes {
+                            solve::Start::Magnitudes(start)
+                        } else {
+                            solve::Start::Multipliers
+                        },
                         &mut self.kin.lu,
                         &mut self.solver,
                         &mut l,

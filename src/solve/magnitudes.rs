@@ -181,6 +181,11 @@ impl Magnitudes {
         (&self.coupling, &self.first_row)
     }
 
+    /// The magnitudes of the current iterate.
+    pub fn current(&self) -> &[f64] {
+        &self.f
+    }
+
     /// λ₀ = φ_q⁻ᵀb of the last [`Self::prepare`].
     pub fn lambda0(&self) -> &DVector<f64> {
         &self.lambda0

@@ -298,6 +298,12 @@ impl Workspace {
         self.magnitudes_ready.then(|| self.low_rank.w())
     }
 
+    /// The friction magnitudes of the last Newton iterate in the magnitude form of the problem
+    /// last [`prepare`]d (its solution, after a solve that converged): λ = λ₀ + W f.
+    pub fn magnitudes(&self) -> Option<&[f64]> {
+        self.magnitudes_ready.then(|| self.magnitudes.current())
+    }
+
     /// The couplings B = L W of the magnitude form of the problem last [`prepare`]d (see
     /// [`Self::directions`]): term k's load row r at row `first_row[k] + r`, t entries each,
     /// as (B, first_row).

@@ -39,6 +39,8 @@ pub fn solve(
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Option<Solution> {
+    // Whatever the workspace prepared for an earlier problem is not this one's.
+    ws.magnitudes_ready = false;
     let tree = lu.tree_mut()?;
     let directions = absorbed_directions(p, tree)?;
     tree.begin_backward(p.b.as_slice());
