@@ -6,7 +6,7 @@
 //! A backtracking line search on the residual keeps it from wandering at kinks of the law (zero
 //! load, the switch of a two-end contact).
 
-use super::residual::relative_residual;
+use super::residual::{evaluate_laws, relative_residual};
 use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
 use crate::linalg::Factorization;
 use nalgebra::DVector;
@@ -112,6 +112,12 @@ fn iterate_with(
 /// solution), with the workspace prepared for this problem in the low-rank form: the same
 /// iterates, line search, stall rule and criterion as [`iterate_with`] on λ, with every iterate
 /// λ = λ₀ + W f. `give_up_on_stall` as in [`iterate_from_guess`].
+///
+/// The start is not tested against the criterion: from the warm start one step nearly always
+/// meets it, and the residual at the start (a full evaluation, about as costly as the step) is
+/// then not needed. It is evaluated only when the first full step does not meet the criterion,
+/// for the line search's comparison. So the count is at least one, where the test on λ counts
+/// zero for a start that already meets the criterion.
 pub(super) fn iterate_magnitudes(
     p: &Problem,
     criterion: Criterion,
@@ -122,18 +128,12 @@ pub(super) fn iterate_magnitudes(
 ) -> Result<Solution, Failure> {
     ws.magnitudes.start(start);
     ws.magnitudes.multipliers(ws.low_rank.w(), lambda);
-    let mut res = relative_residual(p, lambda, ws);
-    if let Criterion::Relative(tol) = criterion {
-        if res <= tol {
-            return Ok(Solution {
-                iterations: 0,
-                residual: res,
-            });
-        }
-    }
+    evaluate_laws(p, lambda, ws);
+    // The residual at the current iterate, once known.
+    let mut res: Option<f64> = None;
     for it in 1..=MAX_ITERATIONS {
         ws.prev.copy_from(lambda);
-        // The residual's evaluation is at this λ: its loads and magnitudes give the step.
+        // The laws' last evaluation is at this λ: its loads and magnitudes give the step.
         let mut pivot_ratio = 0.0;
         let Workspace {
             magnitudes,
@@ -154,19 +154,37 @@ pub(super) fn iterate_magnitudes(
         loop {
             ws.magnitudes.along_step(alpha);
             ws.magnitudes.multipliers(ws.low_rank.w(), lambda);
-            let new_res = relative_residual(p, lambda, ws);
-            if new_res < res || alpha < 1e-3 {
-                if new_res >= res && res > STALL_FLOOR && give_up_on_stall {
+            let mut new_res = relative_residual(p, lambda, ws);
+            let met = matches!(criterion, Criterion::Relative(tol) if new_res <= tol);
+            let before = match res {
+                Some(r) => r,
+                // A full step that meets the criterion is taken without comparison.
+                None if met => f64::INFINITY,
+                None => {
+                    // The start's residual, for the comparison; then this point's evaluation
+                    // again, which the next step reads.
+                    let mut at_start = std::mem::take(&mut ws.step);
+                    at_start.copy_from(&ws.prev);
+                    let r = relative_residual(p, &at_start, ws);
+                    ws.step = at_start;
+                    new_res = relative_residual(p, lambda, ws);
+                    res = Some(r);
+                    r
+                }
+            };
+            if new_res < before || alpha < 1e-3 {
+                if new_res >= before && before > STALL_FLOOR && give_up_on_stall {
                     return Err(Failure::NoConvergence {
                         iterations: it,
                         residual: new_res,
                     });
                 }
-                res = new_res;
+                res = Some(new_res);
                 break;
             }
             alpha *= 0.5;
         }
+        let res = res.expect("set by the line search");
         let done = match criterion {
             Criterion::Relative(tol) => res <= tol,
             Criterion::AbsoluteStep(tol) => (&*lambda - &ws.prev).amax() < tol,
@@ -180,6 +198,6 @@ pub(super) fn iterate_magnitudes(
     }
     Err(Failure::NoConvergence {
         iterations: MAX_ITERATIONS,
-        residual: res,
+        residual: res.unwrap_or(f64::INFINITY),
     })
 }

@@ -98,3 +98,30 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
     }
     worst
 }
+
+/// The terms' loads, law values and magnitudes at `lambda` into the workspace, as
+/// [`relative_residual`] leaves them (the same sums), without the residual itself: what Newton's
+/// first step on the magnitudes reads at its start ([`super::newton`]).
+pub(super) fn evaluate_laws(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) {
+    let terms = p.terms.len();
+    ws.f.resize(terms, 0.0);
+    ws.evaluated.resize(
+        terms,
+        Evaluated {
+            load: [0.0; MAX_LOAD],
+            h: 0.0,
+        },
+    );
+    let l = lambda.as_slice();
+    for ((t, e), f) in p.terms.iter().zip(&mut ws.evaluated).zip(&mut ws.f) {
+        let dim = t.law.load_dim();
+        e.load = [0.0; MAX_LOAD];
+        for (y, row) in e.load.iter_mut().zip(&t.geometry.load) {
+            *y = row.iter().map(|&(c, v)| v * l[c]).sum();
+        }
+        e.h = t.law.value(&e.load[..dim]);
+        *f = e.h + t.constant;
+    }
+    ws.evaluated_lambda.clear();
+    ws.evaluated_lambda.extend_from_slice(l);
+}
