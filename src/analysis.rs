@@ -476,6 +476,9 @@ impl<'s> Analysis<'s> {
             &mut out.relative_velocity,
         );
         let (b, terms) = (std::mem::take(&mut eq.b), std::mem::take(&mut eq.terms));
+        // Without damping or constant friction b is the applied forces': its frictionless
+        // solution is the one just solved (the same vector, the same LU).
+        let known_frictionless = !eq.friction_in_b;
         let resting = std::mem::take(&mut eq.resting);
         // With redundant constraints the unknowns are μ with λ = Qμ (see `kinematics::Reduction`).
         let jac = match &self.kin.reduction {
@@ -503,7 +506,13 @@ impl<'s> Analysis<'s> {
             match solve::tree::solve(&problem, &mut self.kin.lu, &mut self.solver, &mut lambda) {
                 Some(s) => Ok(s),
                 None => {
-                    solve::prepare(&problem, opts.method, &mut self.kin.lu, &mut self.solver);
+                    solve::prepare(
+                        &problem,
+                        opts.method,
+                        &mut self.kin.lu,
+                        &mut self.solver,
+                        known_frictionless.then_some(&self.scratch.pure),
+                    );
                     let start = if warm {
                         solve::Start::Magnitudes(self.history.predict(
                             &problem.terms,
@@ -541,7 +550,13 @@ impl<'s> Analysis<'s> {
                 self.method = Method::Newton;
                 // Newton as `--method newton` runs it: from the warm start above, then (inside
                 // `solve`) afresh from the frictionless solution.
-                solve::prepare(&problem, Method::Newton, &mut self.kin.lu, &mut self.solver);
+                solve::prepare(
+                    &problem,
+                    Method::Newton,
+                    &mut self.kin.lu,
+                    &mut self.solver,
+                    known_frictionless.then_some(&self.scratch.pure),
+                );
                 let start = if self.history.is_empty() {
                     solve::Start::Frictionless
                 } else {

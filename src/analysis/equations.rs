@@ -30,6 +30,9 @@ pub(super) struct Equations {
     pub resting: Vec<FrictionTerm>,
     /// The friction sign of every joint (0 without friction or at rest).
     pub signs: Vec<f64>,
+    /// Whether [`Self::friction`] put load-independent friction into b (damping, a constant
+    /// friction): without, b is the applied forces' and its frictionless solution is theirs.
+    pub friction_in_b: bool,
     /// Every joint's position and rate (None: no coordinate), for this sample.
     coordinates: Vec<Option<(f64, f64)>>,
     /// Scratch for the friction geometry of a joint that has no term.
@@ -131,7 +134,9 @@ impl Equations {
             fixed,
             holds_fixed,
             coordinates,
+            friction_in_b,
         } = self;
+        *friction_in_b = false;
         resting.clear();
         // (A failed sample loses its terms: then none holds a fixed geometry.)
         holds_fixed.truncate(terms.len());
@@ -171,6 +176,7 @@ impl Equations {
             // Load-independent parts go to the right-hand side: damping, and the constant friction
             // of joints without a load-dependent law.
             let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };
+            *friction_in_b |= constant != 0.0;
             let term = f.law.is_some() && s != 0.0;
             if let (true, Some(Some(g))) = (term, fixed.get(j)) {
                 // The geometry kept from the first sample: only the direction's signs are new.

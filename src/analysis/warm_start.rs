@@ -363,6 +363,11 @@ impl LoadHistory {
             by_slot[s] = full[age];
         }
         let jn = self.joints;
+        // Each term's joint and sign, read once (not through the terms in the pair loop).
+        p.joint_sign.clear();
+        p.joint_sign
+            .extend(terms.iter().map(|t| (t.joint, signs[t.joint])));
+        let every = len == HISTORY && p.count.iter().all(|&c| c == HISTORY);
         for (k, tk) in terms.iter().enumerate() {
             if p.count[k] == 0 {
                 continue;
@@ -371,22 +376,30 @@ impl LoadHistory {
                 let row = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
                 let pairs =
                     &self.coupling[(tk.joint * MAX_LOAD + r) * jn * HISTORY..][..jn * HISTORY];
-                for (j, tj) in terms.iter().enumerate() {
-                    let count = p.count[k].min(p.count[j]);
-                    let c = &pairs[tj.joint * HISTORY..][..HISTORY];
-                    let sum = if count == HISTORY {
+                if every {
+                    for (x, &(joint, sign)) in row.iter_mut().zip(&p.joint_sign) {
+                        let c = &pairs[joint * HISTORY..][..HISTORY];
                         let mut sum = 0.0;
                         for s in 0..HISTORY {
                             sum += by_slot[s] * c[s];
                         }
-                        sum
-                    } else if count == 0 {
+                        *x = sign * sum;
+                    }
+                    continue;
+                }
+                for (j, &(joint, sign)) in p.joint_sign.iter().enumerate() {
+                    let count = p.count[k].min(p.count[j]);
+                    if count == 0 {
                         continue;
+                    }
+                    let c = &pairs[joint * HISTORY..][..HISTORY];
+                    let sum: f64 = if count == HISTORY {
+                        (0..HISTORY).map(|s| by_slot[s] * c[s]).sum()
                     } else {
                         let w = weights(count);
                         (0..count).map(|i| w[i] * c[slots[i]]).sum()
                     };
-                    row[j] = signs[tj.joint] * sum;
+                    row[j] = sign * sum;
                 }
             }
         }
@@ -438,6 +451,8 @@ fn weights_at(
 struct Predicted {
     /// Per term: the newest consecutive samples with its loads.
     count: Vec<usize>,
+    /// Per term: its joint and that joint's velocity sign.
+    joint_sign: Vec<(usize, f64)>,
     /// Per term: Lₖλ₀.
     base: Vec<[f64; MAX_LOAD]>,
     /// Per term, load row and term j: B̂ₖⱼ (term-major, then row, then j).
@@ -472,6 +487,7 @@ impl Predicted {
     fn new(joints: usize) -> Self {
         Self {
             count: Vec::with_capacity(joints),
+            joint_sign: Vec::with_capacity(joints),
             base: Vec::with_capacity(joints),
             coupling: Vec::with_capacity(joints * MAX_LOAD * joints),
             active: Vec::with_capacity(joints),
@@ -662,7 +678,7 @@ mod tests {
         for (time, lambda, b, s) in samples {
             let p = problem(b.clone(), *s);
             let signs = vec![*s; joints];
-            solve::prepare(&p, Method::Newton, &mut lu, &mut ws);
+            solve::prepare(&p, Method::Newton, &mut lu, &mut ws, None);
             let columns = ws.directions().zip(ws.couplings()).filter(|_| coupled).map(
                 |(w, (coupling, first_row))| Columns {
                     w,
@@ -674,7 +690,7 @@ mod tests {
             history.record(&p.terms, &[], &signs, *time, lambda, None, columns);
         }
         let p = problem(at.1, at.2);
-        solve::prepare(&p, Method::Newton, &mut lu, &mut ws);
+        solve::prepare(&p, Method::Newton, &mut lu, &mut ws, None);
         history
             .predict(&p.terms, &vec![at.2; joints], at.0, ws.frictionless())
             .to_vec()

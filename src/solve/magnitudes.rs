@@ -42,8 +42,15 @@ pub struct Magnitudes {
 }
 
 impl Magnitudes {
-    /// λ₀ and B for this sample's problem; `w` is W = φ_q⁻ᵀD (n × t, [`super::low_rank`]).
-    pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization, w: &DMatrix<f64>) {
+    /// λ₀ and B for this sample's problem; `w` is W = φ_q⁻ᵀD (n × t, [`super::low_rank`]);
+    /// `frictionless`, λ₀ when the caller has it (else one solve here).
+    pub fn prepare(
+        &mut self,
+        p: &Problem,
+        jlu: &mut Factorization,
+        w: &DMatrix<f64>,
+        frictionless: Option<&DVector<f64>>,
+    ) {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.lambda0.len() != n {
             self.lambda0 = DVector::zeros(n);
@@ -58,8 +65,13 @@ impl Magnitudes {
         if t > SMALL_SOLVE_MAX && self.jacobian.as_ref().is_none_or(|lu| lu.dim() != t) {
             self.jacobian = Some(Lu::new(t));
         }
-        self.lambda0.copy_from(&p.b);
-        jlu.solve_transpose(&mut self.lambda0);
+        match frictionless.filter(|l| l.len() == n) {
+            Some(l) => self.lambda0.copy_from(l),
+            None => {
+                self.lambda0.copy_from(&p.b);
+                jlu.solve_transpose(&mut self.lambda0);
+            }
+        }
         self.first_row.clear();
         let rows: usize = p.terms.iter().map(|t| t.law.load_dim()).sum();
         self.coupling.clear();
@@ -244,7 +256,7 @@ mod tests {
         assert!(jlu.factor_jacobian(&jac, false));
         let criterion = Criterion::Relative(1e-14);
         let mut ws = Workspace::new(4);
-        prepare(&p, Method::Newton, &mut jlu, &mut ws);
+        prepare(&p, Method::Newton, &mut jlu, &mut ws, None);
         let mut on_lambda = DVector::zeros(4);
         super::super::frictionless(&p, &mut jlu, &mut on_lambda);
         let a = newton::iterate(&p, criterion, &mut jlu, &mut ws, &mut on_lambda).unwrap();

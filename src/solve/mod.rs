@@ -324,7 +324,13 @@ impl Workspace {
     /// (about 2tn² for W against n³/3 per factorisation: n < 6t): its linear convergence stops
     /// within the tolerance at an iterate that depends on the rounding of each step, and the
     /// report's values stay those of the full factorisation.
-    fn prepare(&mut self, p: &Problem, method: Method, jlu: &mut Factorization) {
+    fn prepare(
+        &mut self,
+        p: &Problem,
+        method: Method,
+        jlu: &mut Factorization,
+        frictionless: Option<&DVector<f64>>,
+    ) {
         let (n, t) = (p.b.len(), p.terms.len());
         self.magnitudes_ready = false;
         let small_dense =
@@ -332,7 +338,8 @@ impl Workspace {
         if t <= low_rank::MAX_TERMS && !small_dense {
             self.low_rank.prepare(p, jlu);
             if method == Method::Newton {
-                self.magnitudes.prepare(p, jlu, self.low_rank.w());
+                self.magnitudes
+                    .prepare(p, jlu, self.low_rank.w(), frictionless);
                 self.magnitudes_ready = true;
             }
             self.use_low_rank = true;
@@ -426,21 +433,28 @@ pub fn solve(
     ws: &mut Workspace,
     lambda: &mut DVector<f64>,
 ) -> Result<Solution, Failure> {
-    prepare(p, method, jlu, ws);
+    prepare(p, method, jlu, ws, None);
     solve_prepared(p, method, criterion, start, jlu, ws, lambda)
 }
 
 /// The part of [`solve`] that is fixed for the sample before the iteration starts: with the
 /// paper's method or Newton and few terms the low-rank form (W = φ_q⁻ᵀD), with Newton also
 /// λ₀ = φ_q⁻ᵀb and the couplings of the magnitude form, which the warm start reads
-/// ([`Workspace::frictionless`]) before [`solve_prepared`] iterates.
-pub fn prepare(p: &Problem, method: Method, jlu: &mut Factorization, ws: &mut Workspace) {
+/// ([`Workspace::frictionless`]) before [`solve_prepared`] iterates. `frictionless`: φ_q⁻ᵀb when
+/// the caller has solved it already with `jlu` (else it is solved here).
+pub fn prepare(
+    p: &Problem,
+    method: Method,
+    jlu: &mut Factorization,
+    ws: &mut Workspace,
+    frictionless: Option<&DVector<f64>>,
+) {
     ws.magnitudes_ready = false;
     if jlu.pivot_ratio() < SINGULAR_POSITION || p.terms.is_empty() {
         return;
     }
     if method != Method::FixedPoint {
-        ws.prepare(p, method, jlu);
+        ws.prepare(p, method, jlu, frictionless);
     }
 }
 
@@ -569,7 +583,7 @@ pub fn unsatisfiable_friction(
     let mut solves = |terms: Vec<FrictionTerm>, ws: &mut Workspace| {
         let reduced = Problem { terms, ..p.clone() };
         frictionless(&reduced, jlu, &mut lambda);
-        ws.prepare(&reduced, Method::Newton, jlu);
+        ws.prepare(&reduced, Method::Newton, jlu, None);
         reduced.terms.is_empty()
             || newton::iterate(&reduced, Criterion::Relative(1e-10), jlu, ws, &mut lambda).is_ok()
     };
