@@ -149,50 +149,14 @@ impl LowRank {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constraints::{FrictionGeometry, Jacobian};
-    use crate::friction::LoadLaw;
-    use crate::solve::FrictionTerm;
 
     #[test]
     fn woodbury_solve_matches_the_assembled_matrix() {
-        // A 4 × 4 φ_q with two journal terms.
-        let dense = [
-            [2.0, 0.3, 0.0, 1.0],
-            [0.1, 1.5, 0.2, 0.0],
-            [0.0, 0.4, 3.0, 0.5],
-            [1.0, 0.0, 0.2, 2.5],
-        ];
-        let mut jac = Jacobian::new(4);
-        for row in dense {
-            for (c, v) in row.iter().enumerate() {
-                jac.push(c, *v);
-            }
-            jac.end_row();
-        }
-        let term = |dir: Vec<(usize, f64)>, load: Vec<Vec<(usize, f64)>>| FrictionTerm {
-            joint: 0,
-            geometry: FrictionGeometry { dir, load },
-            law: LoadLaw::Journal { arm: 0.2 },
-            constant: 0.1,
-        };
-        let terms = vec![
-            term(
-                vec![(2, 1.0), (0, -0.5)],
-                vec![vec![(0, 1.0)], vec![(1, 1.0), (3, 0.5)]],
-            ),
-            term(vec![(3, 1.0)], vec![vec![(2, 1.0)], vec![(0, -0.3)]]),
-        ];
-        let moment_rows = vec![false; 4];
-        let p = Problem {
-            jac: &jac,
-            b: DVector::from_vec(vec![1.0, 2.0, -1.0, 0.5]),
-            terms,
-            moment_rows: &moment_rows,
-            unreduced: None,
-        };
+        let fixture = super::super::fixtures::two_journals(0.2);
+        let (jac, p) = (&fixture.jac, fixture.problem());
         let lambda = DVector::from_vec(vec![3.0, -1.0, 2.0, 0.7]);
         let mut jlu = Factorization::Dense(Lu::new(4));
-        assert!(jlu.factor_jacobian(&jac, false));
+        assert!(jlu.factor_jacobian(jac, false));
         for secant in [false, true] {
             let mut full = Factorization::Dense(Lu::new(4));
             super::super::augmented::assemble(&p, &lambda, None, secant, &mut full);

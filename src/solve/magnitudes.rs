@@ -206,10 +206,7 @@ impl Magnitudes {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{newton, prepare, relative_residual, Criterion, FrictionTerm, Method};
-    use super::super::{Problem, Workspace};
-    use crate::constraints::{FrictionGeometry, Jacobian};
-    use crate::friction::LoadLaw;
+    use super::super::{newton, prepare, relative_residual, Criterion, Method, Workspace};
     use crate::linalg::Factorization;
     use nalgebra::DVector;
 
@@ -218,42 +215,10 @@ mod tests {
     /// whose friction feeds each other's loads.
     #[test]
     fn newton_on_the_magnitudes_takes_the_steps_of_newton_on_the_multipliers() {
-        let dense = [
-            [2.0, 0.3, 0.0, 1.0],
-            [0.1, 1.5, 0.2, 0.0],
-            [0.0, 0.4, 3.0, 0.5],
-            [1.0, 0.0, 0.2, 2.5],
-        ];
-        let mut jac = Jacobian::new(4);
-        for row in dense {
-            for (c, v) in row.iter().enumerate() {
-                jac.push(c, *v);
-            }
-            jac.end_row();
-        }
-        let term = |joint, dir: Vec<(usize, f64)>, load: Vec<Vec<(usize, f64)>>| FrictionTerm {
-            joint,
-            geometry: FrictionGeometry { dir, load },
-            law: LoadLaw::Journal { arm: 0.3 },
-            constant: 0.1,
-        };
-        let moment_rows = vec![false; 4];
-        let p = Problem {
-            jac: &jac,
-            b: DVector::from_vec(vec![1.0, 2.0, -1.0, 0.5]),
-            terms: vec![
-                term(
-                    0,
-                    vec![(2, 1.0), (0, -0.5)],
-                    vec![vec![(0, 1.0)], vec![(1, 1.0), (3, 0.5)]],
-                ),
-                term(1, vec![(3, 1.0)], vec![vec![(2, 1.0)], vec![(0, -0.3)]]),
-            ],
-            moment_rows: &moment_rows,
-            unreduced: None,
-        };
+        let fixture = super::super::fixtures::two_journals(0.3);
+        let (jac, p) = (&fixture.jac, fixture.problem());
         let mut jlu = Factorization::for_size(4);
-        assert!(jlu.factor_jacobian(&jac, false));
+        assert!(jlu.factor_jacobian(jac, false));
         let criterion = Criterion::Relative(1e-14);
         let mut ws = Workspace::new(4);
         prepare(&p, Method::Newton, &mut jlu, &mut ws, None);

@@ -14,6 +14,8 @@
 
 mod augmented;
 mod fixed_point;
+#[cfg(test)]
+mod fixtures;
 mod low_rank;
 mod magnitudes;
 mod newton;

@@ -42,6 +42,25 @@ pub fn iterate_from_guess(
     iterate_with(p, criterion, jlu, ws, lambda, true)
 }
 
+/// The solution after iteration `it` when it meets `criterion`: the residual `res` at `lambda`,
+/// or the step from `prev`.
+fn converged(
+    criterion: Criterion,
+    res: f64,
+    lambda: &DVector<f64>,
+    prev: &DVector<f64>,
+    it: usize,
+) -> Option<Solution> {
+    let done = match criterion {
+        Criterion::Relative(tol) => res <= tol,
+        Criterion::AbsoluteStep(tol) => (lambda - prev).amax() < tol,
+    };
+    done.then_some(Solution {
+        iterations: it,
+        residual: res,
+    })
+}
+
 fn iterate_with(
     p: &Problem,
     criterion: Criterion,
@@ -91,15 +110,8 @@ fn iterate_with(
             }
             alpha *= 0.5;
         }
-        let done = match criterion {
-            Criterion::Relative(tol) => res <= tol,
-            Criterion::AbsoluteStep(tol) => (&*lambda - &ws.prev).amax() < tol,
-        };
-        if done {
-            return Ok(Solution {
-                iterations: it,
-                residual: res,
-            });
+        if let Some(s) = converged(criterion, res, lambda, &ws.prev, it) {
+            return Ok(s);
         }
     }
     Err(Failure::NoConvergence {
@@ -185,15 +197,8 @@ pub(super) fn iterate_magnitudes(
             alpha *= 0.5;
         }
         let res = res.expect("set by the line search");
-        let done = match criterion {
-            Criterion::Relative(tol) => res <= tol,
-            Criterion::AbsoluteStep(tol) => (&*lambda - &ws.prev).amax() < tol,
-        };
-        if done {
-            return Ok(Solution {
-                iterations: it,
-                residual: res,
-            });
+        if let Some(s) = converged(criterion, res, lambda, &ws.prev, it) {
+            return Ok(s);
         }
     }
     Err(Failure::NoConvergence {
