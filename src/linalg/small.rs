@@ -17,20 +17,23 @@ pub fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
     debug_assert!(x.len() <= SMALL_SOLVE_MAX && a.len() == x.len() * x.len());
     // Compiled for each size: constant loop bounds, unrolled, free of bounds checks.
     match x.len() {
-        1 => solve_fixed::<1>(a, x),
-        2 => solve_fixed::<2>(a, x),
-        3 => solve_fixed::<3>(a, x),
-        4 => solve_fixed::<4>(a, x),
+        1 => solve_fixed::<1>(a, x).is_some(),
+        2 => solve_fixed::<2>(a, x).is_some(),
+        3 => solve_fixed::<3>(a, x).is_some(),
+        4 => solve_fixed::<4>(a, x).is_some(),
         _ => false,
     }
 }
 
-/// [`solve_small`] for M unknowns. The loops run over all of 0..M with the triangle's bounds as
-/// conditions, so that they unroll completely (the conditions fold away).
+/// [`solve_small`] for M unknowns, with the smallest and largest |pivot| (None where one is zero).
+/// The loops run over all of 0..M with the triangle's bounds as conditions, so that they unroll
+/// completely (the conditions fold away).
 #[inline(always)]
-fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> bool {
+fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<(f64, f64)> {
     let (a, x) = (&mut a[..M * M], &mut x[..M]);
     let mut swap = [0; SMALL_SOLVE_MAX];
+    // (Plain comparisons: a NaN pivot becomes the smallest, which the callers refuse.)
+    let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
     for i in 0..M {
         swap[i] = i;
         let (mut piv, mut best) = (i, a[i * M + i].abs());
@@ -42,6 +45,12 @@ fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> bool {
                     best = v;
                 }
             }
+        }
+        if !(best >= pmin) {
+            pmin = best;
+        }
+        if best > pmax {
+            pmax = best;
         }
         let diag = a[i * M + piv];
         if diag == 0.0 {
@@ -85,7 +94,7 @@ fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> bool {
     for i in (0..M).rev() {
         let diag = a[i * M + i];
         if diag == 0.0 {
-            return false;
+            return None;
         }
         let xi = x[i] / diag;
         x[i] = xi;
@@ -93,7 +102,7 @@ fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> bool {
             x[r] -= xi * a[i * M + r];
         }
     }
-    true
+    Some((pmin, pmax))
 }
 
 /// Solves A x = `x` in place as [`solve_small`] does, after scaling the rows and then the
@@ -141,59 +150,9 @@ fn solve_equilibrated<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<f6
             a[c * M + r] *= cs[c];
         }
     }
-    let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
-    for i in 0..M {
-        let (mut piv, mut best) = (i, a[i * M + i].abs());
-        for r in 0..M {
-            if r > i {
-                let v = a[i * M + r].abs();
-                if v > best {
-                    piv = r;
-                    best = v;
-                }
-            }
-        }
-        if best.is_nan() || best == 0.0 || best == f64::INFINITY {
-            return None;
-        }
-        pmin = pmin.min(best);
-        pmax = pmax.max(best);
-        if piv != i {
-            for c in 0..M {
-                a.swap(c * M + i, c * M + piv);
-            }
-            x.swap(i, piv);
-        }
-        let inv = 1.0 / a[i * M + i];
-        for r in 0..M {
-            if r > i {
-                a[i * M + r] *= inv;
-            }
-        }
-        for c in 0..M {
-            if c > i {
-                let p = a[c * M + i];
-                for r in 0..M {
-                    if r > i {
-                        a[c * M + r] -= p * a[i * M + r];
-                    }
-                }
-            }
-        }
-        // Forward substitution as the elimination goes (x's rows are swapped with A's).
-        let xi = x[i];
-        for r in 0..M {
-            if r > i {
-                x[r] -= xi * a[i * M + r];
-            }
-        }
-    }
-    for i in (0..M).rev() {
-        let xi = x[i] / a[i * M + i];
-        x[i] = xi;
-        for r in 0..i {
-            x[r] -= xi * a[i * M + r];
-        }
+    let (pmin, pmax) = solve_fixed::<M>(a, x)?;
+    if !(pmin > 0.0 && pmax < f64::INFINITY) {
+        return None;
     }
     for r in 0..M {
         x[r] *= cs[r];
