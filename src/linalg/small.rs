@@ -32,7 +32,7 @@ pub fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
 fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<(f64, f64)> {
     let (a, x) = (&mut a[..M * M], &mut x[..M]);
     let mut swap = [0; SMALL_SOLVE_MAX];
-    // (Plain comparisons: a NaN pivot becomes the smallest, which the callers refuse.)
+    // (A NaN pivot becomes the smallest, which the equilibrated solve refuses.)
     let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
     for i in 0..M {
         swap[i] = i;
@@ -46,7 +46,7 @@ fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<(f64, f64
                 }
             }
         }
-        if !(best >= pmin) {
+        if best < pmin || best.is_nan() {
             pmin = best;
         }
         if best > pmax {
@@ -151,7 +151,7 @@ fn solve_equilibrated<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<f6
         }
     }
     let (pmin, pmax) = solve_fixed::<M>(a, x)?;
-    if !(pmin > 0.0 && pmax < f64::INFINITY) {
+    if pmin.is_nan() || pmin <= 0.0 || pmax == f64::INFINITY {
         return None;
     }
     for r in 0..M {
