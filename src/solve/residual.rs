@@ -14,6 +14,26 @@ fn add_terms(jac: &Jacobian, lambda: &[f64], scale: &mut [f64]) {
     }
 }
 
+/// r += Jᵀλ and scale += Σⱼ|Jⱼᵢλⱼ|, one pass over J's entries. Not inlined: on its own the loop
+/// keeps its pointers and λⱼ in registers (inlined into [`relative_residual`] it reloaded them from
+/// the stack at every entry).
+#[inline(never)]
+fn add_transposed(jac: &Jacobian, lambda: &[f64], r: &mut [f64], scale: &mut [f64]) {
+    // Of r's length, so that one bounds check an entry covers both.
+    let scale = &mut scale[..r.len()];
+    // `val` of `col`'s length likewise (one check a row for both).
+    let (col, val) = (&jac.col[..], &jac.val[..jac.col.len()]);
+    let mut start = jac.row_ptr[0];
+    for (l, &end) in lambda.iter().zip(&jac.row_ptr[1..]) {
+        for (&c, v) in col[start..end].iter().zip(&val[start..end]) {
+            let t = v * l;
+            r[c] += t;
+            scale[c] += t.abs();
+        }
+        start = end;
+    }
+}
+
 /// R(λ) = φ_qᵀλ − b − Σ dₖ fₖ(λ) into `ws.r` (the magnitudes fₖ into `ws.f`), and
 /// max|Rᵢ| over the size of the terms in row i, taken separately over force rows and moment rows
 /// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|),
@@ -28,17 +48,7 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
         *s = b.abs();
     }
     match p.unreduced {
-        None => {
-            let jac = p.jac;
-            for (l, span) in lambda.as_slice().iter().zip(jac.row_ptr.windows(2)) {
-                let (cols, vals) = (&jac.col[span[0]..span[1]], &jac.val[span[0]..span[1]]);
-                for (&c, v) in cols.iter().zip(vals) {
-                    let t = v * l;
-                    r[c] += t;
-                    scale[c] += t.abs();
-                }
-            }
-        }
+        None => add_transposed(p.jac, lambda.as_slice(), r, scale),
         Some(u) => {
             p.jac.mul_transpose(1.0, lambda.as_slice(), 1.0, r);
             if ws.expanded.len() != u.q.nrows() {
