@@ -95,22 +95,24 @@ impl LoadLaw {
     }
 
     /// ∂h/∂y into `g`. At a kink (zero load, or |N| = 2|M|/a) a subgradient is returned: zero at
-    /// zero load, the |N| branch at the tie.
+    /// zero load, the |N| branch at the tie. Each law writes its `load_dim` entries itself (no
+    /// zero fill first: this runs a dozen times a sample).
     pub fn gradient(&self, y: &[f64], g: &mut [f64]) {
-        g[..self.load_dim()].fill(0.0);
         match *self {
             LoadLaw::Journal { arm } => {
-                let r = norm2(y[0], y[1]);
-                if r > 0.0 {
-                    g[0] = arm * y[0] / r;
-                    g[1] = arm * y[1] / r;
-                }
+                [g[0], g[1]] = scaled_unit2(arm, y[0], y[1]);
             }
             LoadLaw::Guide { mu, reaction_arm } => {
                 let moment_branch = reaction_arm.is_some_and(|a| 2.0 * y[1].abs() / a > y[0].abs());
                 match reaction_arm {
-                    Some(a) if moment_branch => g[1] = mu * 2.0 / a * sign0(y[1]),
-                    _ => g[0] = mu * sign0(y[0]),
+                    Some(a) if moment_branch => {
+                        g[0] = 0.0;
+                        g[1] = mu * 2.0 / a * sign0(y[1]);
+                    }
+                    _ => {
+                        g[0] = mu * sign0(y[0]);
+                        g[1] = 0.0;
+                    }
                 }
             }
             LoadLaw::Bearing {
@@ -118,19 +120,19 @@ impl LoadLaw {
                 thrust_arm,
                 bending_arm,
             } => {
-                let r = norm2(y[0], y[1]);
-                if r > 0.0 {
-                    g[0] = arm * y[0] / r;
-                    g[1] = arm * y[1] / r;
-                }
+                [g[0], g[1]] = scaled_unit2(arm, y[0], y[1]);
                 g[2] = thrust_arm * sign0(y[2]);
-                if let Some(b) = bending_arm {
-                    let m = norm2(y[3], y[4]);
-                    if m > 0.0 {
-                        g[3] = arm * 2.0 / b * y[3] / m;
-                        g[4] = arm * 2.0 / b * y[4] / m;
+                [g[3], g[4]] = match bending_arm {
+                    Some(b) => {
+                        let m = norm2(y[3], y[4]);
+                        if m > 0.0 {
+                            [arm * 2.0 / b * y[3] / m, arm * 2.0 / b * y[4] / m]
+                        } else {
+                            [0.0, 0.0]
+                        }
                     }
-                }
+                    None => [0.0, 0.0],
+                };
             }
             LoadLaw::Slider { mu, reaction_arm } => match reaction_arm {
                 Some(a) => {
@@ -148,6 +150,8 @@ impl LoadLaw {
                     let e = unit2(y[0], y[1]);
                     g[0] = mu * e[0];
                     g[1] = mu * e[1];
+                    g[2] = 0.0;
+                    g[3] = 0.0;
                 }
             },
             LoadLaw::Ball { arm } => {
@@ -156,9 +160,23 @@ impl LoadLaw {
                     for k in 0..3 {
                         g[k] = arm * y[k] / n;
                     }
+                } else {
+                    g[..3].fill(0.0);
                 }
             }
         }
+    }
+}
+
+/// (s·a/‖(a, b)‖, s·b/‖(a, b)‖), or zero for the zero vector: the gradient of s‖(a, b)‖ (the
+/// subgradient 0 at the kink), evaluated as s·a/r (so the bits of the former inline form).
+#[inline]
+fn scaled_unit2(s: f64, a: f64, b: f64) -> [f64; 2] {
+    let r = norm2(a, b);
+    if r > 0.0 {
+        [s * a / r, s * b / r]
+    } else {
+        [0.0, 0.0]
     }
 }
 
