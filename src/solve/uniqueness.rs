@@ -59,15 +59,36 @@ pub fn orientation(
     if t == 0 || t > low_rank::MAX_TERMS {
         return None;
     }
-    let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
-    // G W, t × t row-major, row k = ∇hₖᵀ Lₖ W; on the stack for the usual few terms.
-    let (mut stack, mut heap) = ([0.0; SMALL * SMALL], Vec::new());
-    let gw: &mut [f64] = if t <= SMALL {
-        &mut stack[..t * t]
+    // G W, t × t row-major, row k = ∇hₖᵀ Lₖ W, zero to start with; on the stack for the usual few
+    // terms, in the smallest of two sizes that holds it (the zero fill is a share of the cost).
+    if t <= FEW {
+        orientation_in(p, lambda, prepared, jlu, ws, &mut [0.0; FEW * FEW][..t * t])
+    } else if t <= SMALL {
+        orientation_in(
+            p,
+            lambda,
+            prepared,
+            jlu,
+            ws,
+            &mut [0.0; SMALL * SMALL][..t * t],
+        )
     } else {
-        heap.resize(t * t, 0.0);
-        &mut heap
-    };
+        orientation_in(p, lambda, prepared, jlu, ws, &mut vec![0.0; t * t])
+    }
+}
+
+/// [`orientation`] for t = `p.terms.len()` within the low-rank form, with `gw` (t × t, zero)
+/// to form G W in.
+fn orientation_in(
+    p: &Problem,
+    lambda: &DVector<f64>,
+    prepared: bool,
+    jlu: &mut Factorization,
+    ws: &mut Workspace,
+    gw: &mut [f64],
+) -> Option<[f64; 2]> {
+    let t = p.terms.len();
+    let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
     // The loads and law values at the solution: those of the solve's last residual evaluation
     // when it was at this λ (Newton's convergence test), else computed here.
     let evaluated = super::evaluated_at(&ws.evaluated, &ws.evaluated_lambda, lambda, t);
@@ -77,11 +98,18 @@ pub fn orientation(
         let (coupling, first_row) = ws.magnitudes.coupling();
         for (k, term) in p.terms.iter().enumerate() {
             let dim = term.law.load_dim();
-            let h = term.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
+            // The residual's loads read in place (no copy) when they are of this λ.
+            let (load, h) = match evaluated {
+                Some(e) => (&e[k].load, e[k].h),
+                None => {
+                    let h = term.load_and_value(k, lambda.as_slice(), None, &mut y);
+                    (&y, h)
+                }
+            };
             if h <= 0.0 {
                 continue;
             }
-            term.law.gradient(&y[..dim], &mut grad);
+            term.law.gradient(&load[..dim], &mut grad);
             let row = &mut gw[k * t..(k + 1) * t];
             for (r, &g) in grad[..dim].iter().enumerate() {
                 let b = &coupling[(first_row[k] + r) * t..][..t];
@@ -129,7 +157,7 @@ pub fn orientation(
     // matrix to I: every determinant is positive. The bound on ρ(|GW|) is Collatz–Wielandt's,
     // max (|GW|x)ₖ/xₖ for x > 0, with x from a few power steps (x = 1 first: the ∞-norm). The
     // common case, moderate friction, stops here.
-    if spectral_bound(t, gw) < 1.0 {
+    if spectral_radius_below_one(t, gw) {
         return Some([1.0, 1.0]);
     }
     // det(I − S·GW) for S = I (here), −I (every load reversed) and I with one −1 (one reversed).
@@ -155,9 +183,14 @@ pub fn orientation(
 /// Terms up to which the scratch of [`orientation`] is on the stack.
 const SMALL: usize = 8;
 
-/// An upper bound on the spectral radius of |m| (entrywise, t × t row-major): Collatz–Wielandt's
-/// max (|m|x)ₖ/xₖ for x > 0, the least over x = 1 and a few power steps from it.
-fn spectral_bound(t: usize, m: &[f64]) -> f64 {
+/// Terms up to which it takes the smaller stack buffer (the slider-crank has three or four).
+const FEW: usize = 4;
+
+/// Whether a bound shows the spectral radius of |m| (entrywise, t × t row-major) below 1:
+/// Collatz–Wielandt's ρ(|m|) ≤ maxₖ (|m|x)ₖ/xₖ for x > 0, with x = 1 (the ∞-norm) and then up
+/// to seven power steps from it. The test maxₖ (|m|x)ₖ/xₖ < 1 is made as (|m|x)ₖ < xₖ for every
+/// k, without the divisions.
+fn spectral_radius_below_one(t: usize, m: &[f64]) -> bool {
     let (mut xs, mut ys) = ([1.0; SMALL], [0.0; SMALL]);
     let (mut xh, mut yh) = (Vec::new(), Vec::new());
     let (x, y): (&mut [f64], &mut [f64]) = if t <= SMALL {
@@ -167,27 +200,28 @@ fn spectral_bound(t: usize, m: &[f64]) -> f64 {
         yh.resize(t, 0.0);
         (&mut xh, &mut yh)
     };
-    let mut best = f64::INFINITY;
     for _ in 0..8 {
-        let mut bound = 0.0f64;
-        for k in 0..t {
-            y[k] = (0..t).map(|j| m[k * t + j].abs() * x[j]).sum::<f64>();
-            bound = bound.max(y[k] / x[k]);
+        let (mut below, mut top) = (true, 0.0f64);
+        for ((yk, &xk), row) in y.iter_mut().zip(x.iter()).zip(m.chunks_exact(t)) {
+            *yk = row
+                .iter()
+                .zip(x.iter())
+                .map(|(a, b)| a.abs() * b)
+                .sum::<f64>();
+            below &= *yk < xk;
+            top = top.max(*yk);
         }
-        best = best.min(bound);
-        if best < 1.0 {
-            break;
+        // (A zero |m|x, where the ratio test would stop, is below x.)
+        if below {
+            return true;
         }
-        // The next x, kept positive (a zero row would stop the ratio test) and normalised.
-        let top = y.iter().fold(0.0f64, |a, &v| a.max(v));
-        if top <= 0.0 {
-            return 0.0;
-        }
-        for k in 0..t {
-            x[k] = (y[k] / top).max(1e-12);
+        // The next x, kept positive and normalised.
+        let s = 1.0 / top;
+        for (xk, yk) in x.iter_mut().zip(y.iter()) {
+            *xk = (yk * s).max(1e-12);
         }
     }
-    best
+    false
 }
 
 /// The determinant of the t × t row-major matrix `a` (overwritten), by Gaussian elimination with
