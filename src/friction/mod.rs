@@ -66,7 +66,9 @@ impl LoadLaw {
         }
     }
 
-    /// h(y).
+    /// h(y). The planar laws inline (the callers run this for every term of every residual, and
+    /// inlined the bounds checks on `y` fold into theirs), the spatial ones in [`Self::value_spatial`].
+    #[inline]
     pub fn value(&self, y: &[f64]) -> f64 {
         match *self {
             LoadLaw::Journal { arm } => arm * norm2(y[0], y[1]),
@@ -74,6 +76,16 @@ impl LoadLaw {
                 Some(a) => mu * y[0].abs().max(2.0 * y[1].abs() / a),
                 None => mu * y[0].abs(),
             },
+            _ => self.value_spatial(y),
+        }
+    }
+
+    /// [`Self::value`] of the spatial laws (out of line).
+    #[inline(never)]
+    fn value_spatial(&self, y: &[f64]) -> f64 {
+        match *self {
+            // Not reached from there.
+            LoadLaw::Journal { .. } | LoadLaw::Guide { .. } => self.value(y),
             LoadLaw::Bearing {
                 arm,
                 thrust_arm,
@@ -96,12 +108,23 @@ impl LoadLaw {
 
     /// ∂h/∂y into `g`. At a kink (zero load, or |N| = 2|M|/a) a subgradient is returned: zero at
     /// zero load, the |N| branch at the tie. Each law writes its `load_dim` entries itself (no
-    /// zero fill first: this runs a dozen times a sample).
+    /// zero fill first: this runs a dozen times a sample). The journal's inline (as in
+    /// [`Self::value`]; inlining the guide's too measured slower), the others in
+    /// [`Self::gradient_spatial`].
+    #[inline]
     pub fn gradient(&self, y: &[f64], g: &mut [f64]) {
         match *self {
-            LoadLaw::Journal { arm } => {
-                [g[0], g[1]] = scaled_unit2(arm, y[0], y[1]);
-            }
+            LoadLaw::Journal { arm } => [g[0], g[1]] = scaled_unit2(arm, y[0], y[1]),
+            _ => self.gradient_spatial(y, g),
+        }
+    }
+
+    /// [`Self::gradient`] of the laws other than the journal (out of line).
+    #[inline(never)]
+    fn gradient_spatial(&self, y: &[f64], g: &mut [f64]) {
+        match *self {
+            // Not reached from there.
+            LoadLaw::Journal { .. } => self.gradient(y, g),
             LoadLaw::Guide { mu, reaction_arm } => {
                 let moment_branch = reaction_arm.is_some_and(|a| 2.0 * y[1].abs() / a > y[0].abs());
                 match reaction_arm {
