@@ -89,21 +89,27 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
     ws.evaluated_lambda.extend_from_slice(l);
     // Force rows and moment rows, in one pass (plain comparisons skip a NaN as `f64::max` does,
     // in fewer instructions).
-    let (mut rmax, mut smax) = ([0.0f64; 2], [0.0f64; 2]);
+    // The maxima in scalars, force rows then moment rows by a branch on the row's kind (indexing
+    // a two-entry array by it kept them in memory).
+    let (mut rf, mut sf, mut rm, mut sm) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for ((r, s), &moment) in r.iter().zip(scale.iter()).zip(&p.moment_rows[..n]) {
-        let g = usize::from(moment);
         let (ra, sa) = (r.abs(), *s);
-        if sa > smax[g] {
-            smax[g] = sa;
+        let (rmax, smax) = if moment {
+            (&mut rm, &mut sm)
+        } else {
+            (&mut rf, &mut sf)
+        };
+        if sa > *smax {
+            *smax = sa;
         }
-        if ra > rmax[g] {
-            rmax[g] = ra;
+        if ra > *rmax {
+            *rmax = ra;
         }
     }
     let mut worst: f64 = 0.0;
-    for g in 0..2 {
-        if smax[g] > 0.0 {
-            worst = worst.max(rmax[g] / smax[g]);
+    for (rmax, smax) in [(rf, sf), (rm, sm)] {
+        if smax > 0.0 {
+            worst = worst.max(rmax / smax);
         }
     }
     worst
