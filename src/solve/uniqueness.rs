@@ -112,6 +112,10 @@ fn orientation_in(
             term.law.gradient(&load[..dim], &mut grad);
             let row = &mut gw[k * t..(k + 1) * t];
             for (r, &g) in grad[..dim].iter().enumerate() {
+                // (A guide's gradient has a zero component.)
+                if g == 0.0 {
+                    continue;
+                }
                 let b = &coupling[(first_row[k] + r) * t..][..t];
                 for (x, bj) in row.iter_mut().zip(b) {
                     *x += g * bj;
