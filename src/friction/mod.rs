@@ -336,6 +336,57 @@ mod tests {
     }
 
     #[test]
+    fn gradient_overwrites_every_entry_of_its_load() {
+        // No zero fill precedes the laws' writes: stale entries (here NaN) must all be replaced,
+        // at kinks (zero load, a zero component) as elsewhere.
+        let laws = [
+            LoadLaw::Journal { arm: 0.007 },
+            LoadLaw::Guide {
+                mu: 0.3,
+                reaction_arm: None,
+            },
+            LoadLaw::Guide {
+                mu: 0.3,
+                reaction_arm: Some(0.1),
+            },
+            LoadLaw::Bearing {
+                arm: 0.007,
+                thrust_arm: 0.01,
+                bending_arm: Some(0.05),
+            },
+            LoadLaw::Bearing {
+                arm: 0.007,
+                thrust_arm: 0.0,
+                bending_arm: None,
+            },
+            LoadLaw::Slider {
+                mu: 0.25,
+                reaction_arm: Some(0.1),
+            },
+            LoadLaw::Slider {
+                mu: 0.25,
+                reaction_arm: None,
+            },
+            LoadLaw::Ball { arm: 0.006 },
+        ];
+        let loads = [
+            [0.0; 5],
+            [3.0, -4.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 2.0, -1.0, 0.5],
+        ];
+        for law in laws {
+            for y in &loads {
+                let (mut stale, mut zeroed) = ([f64::NAN; 6], [0.0; 6]);
+                law.gradient(y, &mut stale);
+                law.gradient(y, &mut zeroed);
+                let n = law.load_dim();
+                assert_eq!(stale[..n], zeroed[..n], "{law:?} at {y:?}");
+                assert!(stale[..n].iter().all(|g| g.is_finite()), "{law:?} at {y:?}");
+            }
+        }
+    }
+
+    #[test]
     fn spatial_laws_reduce_to_the_planar_ones() {
         // A radial load alone: the bearing is the journal.
         let bearing = LoadLaw::Bearing {

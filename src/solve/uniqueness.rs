@@ -335,6 +335,24 @@ mod tests {
     }
 
     #[test]
+    fn spectral_test_sees_past_a_norm_above_one() {
+        // |m| = [[0.3, 2.5], [0.1, 0.3]] has ρ = 0.3 + √0.25 = 0.8, its ∞-norm 2.8 and 1-norm 2.8:
+        // the power steps find a bound below 1. With the off-diagonal product 1 and a zero
+        // diagonal, ρ = 1 exactly: never below.
+        assert!(spectral_radius_below_one(2, &[0.3, -2.5, 0.1, 0.3]));
+        assert!(!spectral_radius_below_one(2, &[0.0, 2.5, -0.4, 0.0]));
+        // The slider-crank's shape: one large row, the others small (ρ ≈ 0.1).
+        let m = [
+            0.0, -7e-4, 7.2e-3, -7e-4, 0.0, -8e-5, 7.2e-3, -8e-5, 0.0, 1.05, 7e-3, 1.05, 0.0,
+            2.4e-3, -7.1e-3, 2.4e-3,
+        ];
+        assert!(spectral_radius_below_one(4, &m));
+        // ρ(|m|) ≥ 1 whatever the signs: a diagonal entry of magnitude 1.
+        assert!(!spectral_radius_below_one(2, &[-1.0, 0.0, 0.0, 0.2]));
+        assert!(spectral_radius_below_one(3, &[0.0; 9]));
+    }
+
+    #[test]
     fn determinant_with_pivoting() {
         // det [[0, 2, 1], [1, 1, 0], [3, 0, 2]] = 0·2 − 2·2 + 1·(−3) = −7.
         let mut a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 2.0];
