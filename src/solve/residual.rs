@@ -15,8 +15,8 @@ fn add_terms(jac: &Jacobian, lambda: &[f64], scale: &mut [f64]) {
 }
 
 /// r += Jᵀλ and scale += Σⱼ|Jⱼᵢλⱼ|, one pass over J's entries. Not inlined: on its own the loop
-/// keeps its pointers and λⱼ in registers (inlined into [`relative_residual`] it reloaded them from
-/// the stack at every entry).
+/// keeps its pointers and the length in registers (inlined into [`relative_residual`] it reloaded
+/// them from the stack at every entry).
 #[inline(never)]
 fn add_transposed(jac: &Jacobian, lambda: &[f64], r: &mut [f64], scale: &mut [f64]) {
     // Of r's length, so that one bounds check an entry covers both.
