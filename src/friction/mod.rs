@@ -66,7 +66,9 @@ impl LoadLaw {
         }
     }
 
-    /// h(y).
+    /// h(y). The planar laws inline (the callers run this for every term of every residual, and
+    /// inlined the bounds checks on `y` fold into theirs), the spatial ones in [`Self::value_spatial`].
+    #[inline]
     pub fn value(&self, y: &[f64]) -> f64 {
         match *self {
             LoadLaw::Journal { arm } => arm * norm2(y[0], y[1]),
@@ -74,6 +76,16 @@ impl LoadLaw {
                 Some(a) => mu * y[0].abs().max(2.0 * y[1].abs() / a),
                 None => mu * y[0].abs(),
             },
+            _ => self.value_spatial(y),
+        }
+    }
+
+    /// [`Self::value`] of the spatial laws (out of line).
+    #[inline(never)]
+    fn value_spatial(&self, y: &[f64]) -> f64 {
+        match *self {
+            // Not reached from there.
+            LoadLaw::Journal { .. } | LoadLaw::Guide { .. } => self.value(y),
             LoadLaw::Bearing {
                 arm,
                 thrust_arm,
@@ -95,22 +107,35 @@ impl LoadLaw {
     }
 
     /// ∂h/∂y into `g`. At a kink (zero load, or |N| = 2|M|/a) a subgradient is returned: zero at
-    /// zero load, the |N| branch at the tie.
+    /// zero load, the |N| branch at the tie. Each law writes its `load_dim` entries itself (no
+    /// zero fill first: this runs a dozen times a sample). The journal's inline (as in
+    /// [`Self::value`]; inlining the guide's too measured slower), the others in
+    /// [`Self::gradient_spatial`].
+    #[inline]
     pub fn gradient(&self, y: &[f64], g: &mut [f64]) {
-        g[..self.load_dim()].fill(0.0);
         match *self {
-            LoadLaw::Journal { arm } => {
-                let r = norm2(y[0], y[1]);
-                if r > 0.0 {
-                    g[0] = arm * y[0] / r;
-                    g[1] = arm * y[1] / r;
-                }
-            }
+            LoadLaw::Journal { arm } => [g[0], g[1]] = scaled_unit2(arm, y[0], y[1]),
+            _ => self.gradient_spatial(y, g),
+        }
+    }
+
+    /// [`Self::gradient`] of the laws other than the journal (out of line).
+    #[inline(never)]
+    fn gradient_spatial(&self, y: &[f64], g: &mut [f64]) {
+        match *self {
+            // Not reached from there.
+            LoadLaw::Journal { .. } => self.gradient(y, g),
             LoadLaw::Guide { mu, reaction_arm } => {
                 let moment_branch = reaction_arm.is_some_and(|a| 2.0 * y[1].abs() / a > y[0].abs());
                 match reaction_arm {
-                    Some(a) if moment_branch => g[1] = mu * 2.0 / a * sign0(y[1]),
-                    _ => g[0] = mu * sign0(y[0]),
+                    Some(a) if moment_branch => {
+                        g[0] = 0.0;
+                        g[1] = mu * 2.0 / a * sign0(y[1]);
+                    }
+                    _ => {
+                        g[0] = mu * sign0(y[0]);
+                        g[1] = 0.0;
+                    }
                 }
             }
             LoadLaw::Bearing {
@@ -118,19 +143,19 @@ impl LoadLaw {
                 thrust_arm,
                 bending_arm,
             } => {
-                let r = norm2(y[0], y[1]);
-                if r > 0.0 {
-                    g[0] = arm * y[0] / r;
-                    g[1] = arm * y[1] / r;
-                }
+                [g[0], g[1]] = scaled_unit2(arm, y[0], y[1]);
                 g[2] = thrust_arm * sign0(y[2]);
-                if let Some(b) = bending_arm {
-                    let m = norm2(y[3], y[4]);
-                    if m > 0.0 {
-                        g[3] = arm * 2.0 / b * y[3] / m;
-                        g[4] = arm * 2.0 / b * y[4] / m;
+                [g[3], g[4]] = match bending_arm {
+                    Some(b) => {
+                        let m = norm2(y[3], y[4]);
+                        if m > 0.0 {
+                            [arm * 2.0 / b * y[3] / m, arm * 2.0 / b * y[4] / m]
+                        } else {
+                            [0.0, 0.0]
+                        }
                     }
-                }
+                    None => [0.0, 0.0],
+                };
             }
             LoadLaw::Slider { mu, reaction_arm } => match reaction_arm {
                 Some(a) => {
@@ -148,6 +173,8 @@ impl LoadLaw {
                     let e = unit2(y[0], y[1]);
                     g[0] = mu * e[0];
                     g[1] = mu * e[1];
+                    g[2] = 0.0;
+                    g[3] = 0.0;
                 }
             },
             LoadLaw::Ball { arm } => {
@@ -156,9 +183,23 @@ impl LoadLaw {
                     for k in 0..3 {
                         g[k] = arm * y[k] / n;
                     }
+                } else {
+                    g[..3].fill(0.0);
                 }
             }
         }
+    }
+}
+
+/// (s·a/‖(a, b)‖, s·b/‖(a, b)‖), or zero for the zero vector: the gradient of s‖(a, b)‖ (the
+/// subgradient 0 at the kink), evaluated as s·a/r (so the bits of the former inline form).
+#[inline]
+fn scaled_unit2(s: f64, a: f64, b: f64) -> [f64; 2] {
+    let r = norm2(a, b);
+    if r > 0.0 {
+        [s * a / r, s * b / r]
+    } else {
+        [0.0, 0.0]
     }
 }
 
@@ -292,6 +333,57 @@ mod tests {
             check_gradient(slider, &[1.0, -2.0, -40.0, 25.0]);
         }
         check_gradient(LoadLaw::Ball { arm: 0.006 }, &[10.0, -4.0, 2.5]);
+    }
+
+    #[test]
+    fn gradient_overwrites_every_entry_of_its_load() {
+        // No zero fill precedes the laws' writes: stale entries (here NaN) must all be replaced,
+        // at kinks (zero load, a zero component) as elsewhere.
+        let laws = [
+            LoadLaw::Journal { arm: 0.007 },
+            LoadLaw::Guide {
+                mu: 0.3,
+                reaction_arm: None,
+            },
+            LoadLaw::Guide {
+                mu: 0.3,
+                reaction_arm: Some(0.1),
+            },
+            LoadLaw::Bearing {
+                arm: 0.007,
+                thrust_arm: 0.01,
+                bending_arm: Some(0.05),
+            },
+            LoadLaw::Bearing {
+                arm: 0.007,
+                thrust_arm: 0.0,
+                bending_arm: None,
+            },
+            LoadLaw::Slider {
+                mu: 0.25,
+                reaction_arm: Some(0.1),
+            },
+            LoadLaw::Slider {
+                mu: 0.25,
+                reaction_arm: None,
+            },
+            LoadLaw::Ball { arm: 0.006 },
+        ];
+        let loads = [
+            [0.0; 5],
+            [3.0, -4.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 2.0, -1.0, 0.5],
+        ];
+        for law in laws {
+            for y in &loads {
+                let (mut stale, mut zeroed) = ([f64::NAN; 6], [0.0; 6]);
+                law.gradient(y, &mut stale);
+                law.gradient(y, &mut zeroed);
+                let n = law.load_dim();
+                assert_eq!(stale[..n], zeroed[..n], "{law:?} at {y:?}");
+                assert!(stale[..n].iter().all(|g| g.is_finite()), "{law:?} at {y:?}");
+            }
+        }
     }
 
     #[test]

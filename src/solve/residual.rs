@@ -14,6 +14,26 @@ fn add_terms(jac: &Jacobian, lambda: &[f64], scale: &mut [f64]) {
     }
 }
 
+/// r += Jᵀλ and scale += Σⱼ|Jⱼᵢλⱼ|, one pass over J's entries. Not inlined: on its own the loop
+/// keeps its pointers and the length in registers (inlined into [`relative_residual`] it reloaded
+/// them from the stack at every entry).
+#[inline(never)]
+fn add_transposed(jac: &Jacobian, lambda: &[f64], r: &mut [f64], scale: &mut [f64]) {
+    // Of r's length, so that one bounds check an entry covers both.
+    let scale = &mut scale[..r.len()];
+    // `val` of `col`'s length likewise (one check a row for both).
+    let (col, val) = (&jac.col[..], &jac.val[..jac.col.len()]);
+    let mut start = jac.row_ptr[0];
+    for (l, &end) in lambda.iter().zip(&jac.row_ptr[1..]) {
+        for (&c, v) in col[start..end].iter().zip(&val[start..end]) {
+            let t = v * l;
+            r[c] += t;
+            scale[c] += t.abs();
+        }
+        start = end;
+    }
+}
+
 /// R(λ) = φ_qᵀλ − b − Σ dₖ fₖ(λ) into `ws.r` (the magnitudes fₖ into `ws.f`), and
 /// max|Rᵢ| over the size of the terms in row i, taken separately over force rows and moment rows
 /// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|),
@@ -28,17 +48,7 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
         *s = b.abs();
     }
     match p.unreduced {
-        None => {
-            let jac = p.jac;
-            for (l, span) in lambda.as_slice().iter().zip(jac.row_ptr.windows(2)) {
-                let (cols, vals) = (&jac.col[span[0]..span[1]], &jac.val[span[0]..span[1]]);
-                for (&c, v) in cols.iter().zip(vals) {
-                    let t = v * l;
-                    r[c] += t;
-                    scale[c] += t.abs();
-                }
-            }
-        }
+        None => add_transposed(p.jac, lambda.as_slice(), r, scale),
         Some(u) => {
             p.jac.mul_transpose(1.0, lambda.as_slice(), 1.0, r);
             if ws.expanded.len() != u.q.nrows() {
@@ -79,21 +89,27 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
     ws.evaluated_lambda.extend_from_slice(l);
     // Force rows and moment rows, in one pass (plain comparisons skip a NaN as `f64::max` does,
     // in fewer instructions).
-    let (mut rmax, mut smax) = ([0.0f64; 2], [0.0f64; 2]);
+    // The maxima in scalars, force rows then moment rows by a branch on the row's kind (indexing
+    // a two-entry array by it kept them in memory).
+    let (mut rf, mut sf, mut rm, mut sm) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for ((r, s), &moment) in r.iter().zip(scale.iter()).zip(&p.moment_rows[..n]) {
-        let g = usize::from(moment);
         let (ra, sa) = (r.abs(), *s);
-        if sa > smax[g] {
-            smax[g] = sa;
+        let (rmax, smax) = if moment {
+            (&mut rm, &mut sm)
+        } else {
+            (&mut rf, &mut sf)
+        };
+        if sa > *smax {
+            *smax = sa;
         }
-        if ra > rmax[g] {
-            rmax[g] = ra;
+        if ra > *rmax {
+            *rmax = ra;
         }
     }
     let mut worst: f64 = 0.0;
-    for g in 0..2 {
-        if smax[g] > 0.0 {
-            worst = worst.max(rmax[g] / smax[g]);
+    for (rmax, smax) in [(rf, sf), (rm, sm)] {
+        if smax > 0.0 {
+            worst = worst.max(rmax / smax);
         }
     }
     worst
