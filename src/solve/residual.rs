@@ -60,33 +60,15 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
     }
     // The magnitudes fₖ = hₖ(Lₖλ) + cₖ, each joint's load and hₖ kept for the factorisation that
     // Newton makes next at this λ, the uniqueness test and the per-joint friction
-    // ([`Workspace::evaluated_at`]). Written in place over sized buffers (no push per term), the
-    // loads summed as [`FrictionTerm::load`](super::FrictionTerm::load) sums them.
-    let terms = p.terms.len();
-    ws.f.resize(terms, 0.0);
-    ws.evaluated.resize(
-        terms,
-        Evaluated {
-            load: [0.0; MAX_LOAD],
-            h: 0.0,
-        },
-    );
-    let l = lambda.as_slice();
-    for ((t, e), f) in p.terms.iter().zip(&mut ws.evaluated).zip(&mut ws.f) {
-        let dim = t.law.load_dim();
-        e.load = [0.0; MAX_LOAD];
-        for (y, row) in e.load.iter_mut().zip(&t.geometry.load) {
-            *y = row.iter().map(|&(c, v)| v * l[c]).sum();
-        }
-        e.h = t.law.value(&e.load[..dim]);
-        *f = e.h + t.constant;
+    // ([`Workspace::evaluated_at`]), then their forces.
+    evaluate_laws(p, lambda, ws);
+    let (r, scale) = (&mut ws.r.as_mut_slice()[..n], &mut ws.scale[..n]);
+    for (t, &f) in p.terms.iter().zip(&ws.f) {
         for &(i, d) in &t.geometry.dir {
-            r[i] -= *f * d;
-            scale[i] += (d * *f).abs();
+            r[i] -= f * d;
+            scale[i] += (d * f).abs();
         }
     }
-    ws.evaluated_lambda.clear();
-    ws.evaluated_lambda.extend_from_slice(l);
     // Force rows and moment rows, in one pass (plain comparisons skip a NaN as `f64::max` does,
     // in fewer instructions).
     // The maxima in scalars, force rows then moment rows by a branch on the row's kind (indexing
@@ -115,9 +97,10 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
     worst
 }
 
-/// The terms' loads, law values and magnitudes at `lambda` into the workspace, as
-/// [`relative_residual`] leaves them (the same sums), without the residual itself: what Newton's
-/// first step on the magnitudes reads at its start ([`super::newton`]).
+/// The terms' loads, law values and magnitudes at `lambda` into the workspace (the part of
+/// [`relative_residual`] that Newton's first step on the magnitudes reads at its start,
+/// [`super::newton`]). Written in place over sized buffers (no push per term), the loads summed
+/// as [`FrictionTerm::load`](super::FrictionTerm::load) sums them.
 pub(super) fn evaluate_laws(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) {
     let terms = p.terms.len();
     ws.f.resize(terms, 0.0);
