@@ -491,6 +491,17 @@ impl<'s> Analysis<'s> {
         };
         // Newton's warm start: the friction magnitudes predicted from the previous samples (see
         // `LoadHistory::predict`); the other methods start inside `solve`.
+        // Within the position tolerance of a singular position (see
+        // `Kinematics::singular_within_tolerance`): refused whatever φ_q's pivot where Newton
+        // stopped.
+        if self.kin.singular {
+            return Err(self.no_solution(
+                k,
+                Failure::SingularPosition {
+                    pivot_ratio: self.kin.lu.pivot_ratio(),
+                },
+            ));
+        }
         let warm = !self.history.is_empty() && opts.method == Method::Newton;
         let mut lambda = std::mem::replace(&mut self.scratch.lambda, DVector::zeros(0));
         // (Sized here: a failed sample leaves the buffer empty.)

@@ -86,3 +86,53 @@ fn the_other_samples_are_solved_and_right() {
     // Samples next to the flat position are flagged as near-singular, or at least solved.
     assert!(report.steps.iter().all(|s| s.residual <= 1e-10));
 }
+
+/// Regression: whether the flat position was refused depended on where Newton stopped. Near a
+/// singular position the constraint residual is quadratic in the distance from it and φ_q's pivot
+/// linear, so that a position within the tolerance may have any pivot up to about 1e-6: from the
+/// solved sample before, with its position moved by a little (as a different predictor would
+/// start), the flat sample converged with pivots from 5e-12 to 1.2e-6 and was solved (torques up
+/// to 1e8, flagged near-singular or not), refused as singular, or called self-locking. Now it is
+/// refused as a singular position from every start: a singular position satisfies the
+/// constraints within the tolerance there.
+#[test]
+fn singular_verdict_does_not_depend_on_where_newton_stops() {
+    let s = scene();
+    let mut pivots = Vec::new();
+    for eps in [
+        0.0, 1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2,
+    ] {
+        for pattern in 0..3 {
+            let mut a = Analysis::new(&s);
+            for k in 0..6 {
+                a.sample(k, &Options::default()).unwrap();
+            }
+            for i in 0..a.kin.q.len() {
+                a.kin.q[i] += eps
+                    * match pattern {
+                        0 => 1.0,
+                        1 => [1.0, -1.0][i % 2],
+                        _ => (i * 7 % 5) as f64 - 2.0,
+                    };
+            }
+            let err = a.sample(6, &Options::default()).unwrap_err();
+            let msg = err.to_string();
+            assert!(
+                err.exit_code() == 3
+                    && msg.contains("sample 6")
+                    && msg.contains("singular position")
+                    && !msg.contains("self-locking"),
+                "start moved by {eps:e} (pattern {pattern}): {msg}"
+            );
+            pivots.push(a.kin.lu.pivot_ratio());
+            // The sample after is solved as before.
+            let next = a.sample(7, &Options::default()).unwrap();
+            assert!(next.residual <= 1e-10);
+        }
+    }
+    // The starts reach the wide range of pivots that made the old verdict (pivot < 1e-10) vary.
+    let (lo, hi) = pivots
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(l, h), &p| (l.min(p), h.max(p)));
+    assert!(lo < 1e-10 && hi > 1e-7, "pivots from {lo:e} to {hi:e}");
+}

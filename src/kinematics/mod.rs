@@ -99,6 +99,12 @@ pub struct Kinematics {
     /// coordinate, asked once: the scale-free norms run at every Newton step.
     angle_rows: Vec<bool>,
     angular_velocities: Vec<bool>,
+    /// Whether the last [`Self::solve_position`] converged within tolerance of a singular
+    /// position (see [`Self::singular_within_tolerance`]): such a sample is refused.
+    pub singular: bool,
+    /// Scratch of [`Self::singular_within_tolerance`]: φ at the solution, φ on either side.
+    phi_at: DVector<f64>,
+    phi_side: DVector<f64>,
 }
 
 /// Why the position problem has no solution near the guess.
@@ -119,6 +125,21 @@ pub enum AssemblyFailure {
 /// Relative pivot size below which φ_q counts as singular.
 pub const SINGULAR_PIVOT_RATIO: f64 = 1e-12;
 const MAX_NEWTON: usize = 50;
+/// Below this relative pivot of φ_q at a converged position [`Kinematics::solve_position`] asks
+/// whether a singular position lies within the tolerance ([`Kinematics::singular_within_tolerance`]).
+/// At a singular position the residual grows only quadratically with the distance from it, so a
+/// residual within [`POSITION_TOL`] leaves the pivot anywhere up to about √[`POSITION_TOL`]: on
+/// the flat parallelogram of tests/singular.rs the converged position landed with pivots between
+/// 5e-12 and 1.2e-6, depending on the start.
+const SINGULAR_CHECK_BELOW: f64 = 1e-4;
+/// A singular position whose constraint residual is predicted within this many times
+/// [`POSITION_TOL`] of the converged one counts as the solution: the tolerance cannot tell them
+/// apart. A converged position next to a singular one is at most [`POSITION_TOL`] from it (the
+/// singular one solves the equations), so the factor is the margin of the quadratic model.
+const SINGULAR_WITHIN: f64 = 10.0;
+/// Scale-free step (rad, or lengths over the length scale) along the near-null direction at which
+/// [`Kinematics::singular_within_tolerance`] evaluates φ and φ_q's pivot on either side.
+const CURVATURE_STEP: f64 = 1e-3;
 /// Scale-free tolerance on the constraint residual (lengths over the length scale, angles in rad).
 const POSITION_TOL: f64 = 1e-13;
 /// At most this many chord steps with the last solution's factorisation start a position solve.
@@ -171,6 +192,9 @@ impl Kinematics {
             chord: true,
             angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
             angular_velocities: (0..nv).map(|i| model.velocity_is_angular(i)).collect(),
+            singular: false,
+            phi_at: DVector::zeros(m),
+            phi_side: DVector::zeros(m),
         }
     }
 
@@ -288,6 +312,7 @@ impl Kinematics {
         );
         // Cleared until a factorisation at a solution is in place again (a failed one is not).
         let chord = std::mem::replace(&mut self.lu_at_solution, false) && self.chord;
+        self.singular = false;
         // A fully driven tree: forward kinematics satisfies the constraints at once (checked).
         if let Some(tree) = self.lu.tree() {
             if model.tree_positions(tree.blocks(), self.q.as_mut_slice(), &targets.position) {
@@ -320,6 +345,7 @@ impl Kinematics {
                     self.factor_at_q(model)?;
                 }
                 self.lu_at_solution = true;
+                self.singular = self.singular_within_tolerance(model);
                 return Ok(it);
             }
             jacobian_at_q = false;
@@ -349,9 +375,101 @@ impl Kinematics {
         if res <= POSITION_TOL * 1e3 {
             self.factor_at_q(model)?;
             self.lu_at_solution = true;
+            self.singular = self.singular_within_tolerance(model);
             return Ok(MAX_NEWTON);
         }
         Err(AssemblyFailure::NoConvergence { residual: res })
+    }
+
+    /// Whether a position where φ_q is singular satisfies the constraints as well as the
+    /// converged `q` does, to [`SINGULAR_WITHIN`] × [`POSITION_TOL`]: then the tolerance cannot
+    /// tell the solution from a singular position, whatever φ_q's pivot at `q`, which depends on
+    /// where Newton stopped (near a singular root the residual is quadratic in the distance, the
+    /// pivot linear). Asked only where the pivot is below [`SINGULAR_CHECK_BELOW`] (a few
+    /// samples near singular positions; four evaluations and three factorisations); expects φ
+    /// and φ_q evaluated and φ_q factorised at `q`, and leaves them so.
+    ///
+    /// In scale-free units (angle rows and coordinates as they are, lengths over the length scale):
+    /// two steps of inverse iteration with the LU give the near-null direction n (|n| = 1). Near a
+    /// singular position at q + t₀n the pivot is a·|t − t₀| along q + t n (a simple loss of
+    /// rank), so that the pivots p± at q ± s n give a = (p₊ + p₋)/2s when |t₀| < s, and
+    /// |t₀| = p₀/a; φ there differs from φ at `q` by h t₀²/2 (h: φ's second difference along n;
+    /// the first-order change lies in the range of φ_q, which the other coordinates make up). At a
+    /// regular position with a small pivot that does not vanish along n, p± ≈ p₀ and |t₀| ≈ s,
+    /// far beyond the tolerance.
+    fn singular_within_tolerance(&mut self, model: &dyn Model) -> bool {
+        if self.lu.pivot_ratio() >= SINGULAR_CHECK_BELOW || self.reduction.is_some() {
+            return false;
+        }
+        let l = self.length_scale;
+        let nv = self.dq.len();
+        // Row and coordinate scales: scaled = value × scale.
+        let row_scale = |k: usize, rows: &[bool]| if rows[k] { 1.0 } else { 1.0 / l };
+        // u: a unit start in scaled rows, then the direction the LU brings out.
+        let mut u = DVector::from_fn(nv, |k, _| 1.0 + 0.5 * ((k * 7 % 5) as f64 - 2.0) / 2.0);
+        for _ in 0..2 {
+            // (Not zero: the start, then a solution checked below.)
+            let norm = u.norm();
+            u /= norm;
+            // x = φ_q⁻¹ (u in model rows), then in scaled coordinates.
+            for (k, v) in u.iter_mut().enumerate() {
+                *v /= row_scale(k, &self.angle_rows);
+            }
+            self.lu.solve(&mut u);
+            for (k, v) in u.iter_mut().enumerate() {
+                *v *= row_scale(k, &self.angular_velocities);
+            }
+            let size = u.norm();
+            if !(size.is_finite() && size > 0.0) {
+                return false;
+            }
+            // n = x / |x| (scaled); σ = 1 / |x|.
+            self.dq.copy_from(&(&u / size));
+        }
+        // φ and the pivot at q ± s n.
+        let p0 = self.lu.pivot_ratio();
+        self.phi_at.copy_from(&self.eval.phi);
+        copy(&mut self.q_old, &self.q);
+        let s = CURVATURE_STEP;
+        let mut step = self.dq.clone();
+        for (k, v) in step.iter_mut().enumerate() {
+            *v /= row_scale(k, &self.angular_velocities);
+        }
+        let mut pivots = 0.0;
+        for side in [1.0, -1.0] {
+            copy(&mut self.q, &self.q_old);
+            model.integrate(self.q.as_mut_slice(), step.as_slice(), side * s);
+            self.eval_at_q(model, PHI_AND_JACOBIAN);
+            // (A failed factorisation counts as a zero pivot.)
+            if self.lu.factor_jacobian(&self.eval.jac, false) {
+                pivots += self.lu.pivot_ratio();
+            }
+            if side > 0.0 {
+                self.phi_side.copy_from(&self.eval.phi);
+            }
+        }
+        // h = (φ₊ + φ₋ − 2φ) / s², its largest scaled row.
+        let h = (0..self.phi_at.len()).fold(0.0f64, |m, k| {
+            let d = self.phi_side[k] + self.eval.phi[k] - 2.0 * self.phi_at[k];
+            m.max((d / (s * s) * row_scale(k, &self.angle_rows)).abs())
+        });
+        // Back to `q`, its φ, φ_q and factorisation.
+        copy(&mut self.q, &self.q_old);
+        copy(&mut self.eval.phi, &self.phi_at);
+        self.eval_at_q(model, EvalParts::JACOBIAN);
+        let refactored = self.lu.factor_jacobian(&self.eval.jac, false);
+        debug_assert!(
+            refactored && self.lu.pivot_ratio() == p0,
+            "the same factorisation"
+        );
+        // Near a singular position at t₀ along n the pivot is a·|t − t₀|; from q ± s n with
+        // |t₀| < s, a = (p₊ + p₋) / 2s, and |t₀| = p₀ / a. φ there differs by h t₀² / 2.
+        let slope = pivots / (2.0 * s);
+        if slope.is_nan() || slope <= 0.0 {
+            return false;
+        }
+        let t0 = p0 / slope;
+        t0 < s && 0.5 * h * t0 * t0 <= SINGULAR_WITHIN * POSITION_TOL
     }
 
     /// Chord steps from `q`, whose `res` [`Self::scaled_residual`] has just computed, with the
