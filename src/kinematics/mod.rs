@@ -90,6 +90,14 @@ pub struct Kinematics {
     /// [`Self::predict`] (models whose positions are vectors).
     q_before: DVector<f64>,
     v_before: DVector<f64>,
+    /// The position, velocities and accelerations of the sample before those, and the step
+    /// between the two (0 until there are three samples), for the eighth-order prediction.
+    q_before2: DVector<f64>,
+    v_before2: DVector<f64>,
+    vdot_before2: DVector<f64>,
+    dt_before2: f64,
+    /// The weights of the eighth-order prediction ([`octic_weights`]) and the steps they are for.
+    octic: ([f64; 3], [f64; 9]),
     /// `lu` holds the factorisation of φ_q at the last position solved, for the chord steps that
     /// start the next [`Self::solve_position`].
     lu_at_solution: bool,
@@ -125,6 +133,12 @@ pub enum AssemblyFailure {
 /// Relative pivot size below which φ_q counts as singular.
 pub const SINGULAR_PIVOT_RATIO: f64 = 1e-12;
 const MAX_NEWTON: usize = 50;
+/// The eighth-order prediction is taken where it moves within this fraction of the move from the
+/// fifth-order one (see `predict_octic`).
+const OCTIC_AGREEMENT: f64 = 1e-5;
+/// The weights of the eighth-order prediction are reused for step ratios within this relative
+/// difference.
+const WEIGHTS_REUSE: f64 = 1e-9;
 /// Below this relative pivot of φ_q at a converged position [`Kinematics::solve_position`] asks
 /// whether a singular position lies within the tolerance ([`Kinematics::singular_within_tolerance`]).
 /// At a singular position the residual grows only quadratically with the distance from it, so a
@@ -188,6 +202,11 @@ impl Kinematics {
             dt_before: 0.0,
             q_before: DVector::zeros(model.nq()),
             v_before: DVector::zeros(nv),
+            q_before2: DVector::zeros(model.nq()),
+            v_before2: DVector::zeros(nv),
+            vdot_before2: DVector::zeros(nv),
+            dt_before2: 0.0,
+            octic: ([0.0; 3], [0.0; 9]),
             lu_at_solution: false,
             chord: true,
             angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
@@ -603,7 +622,25 @@ impl Kinematics {
     /// the size of the predicted move, measured as [`Self::correction`] is.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
         let ratio = dt / self.dt_before;
-        if self.dt_before > 0.0 && model.positions_are_vectors() && (0.5..=2.0).contains(&ratio) {
+        let ratio2 = self.dt_before2 / self.dt_before;
+        let vectors = model.positions_are_vectors();
+        if self.dt_before2 > 0.0
+            && vectors
+            && (0.5..=2.0).contains(&ratio)
+            && (0.5..=2.0).contains(&ratio2)
+        {
+            if let Some(moved) = self.predict_octic(dt) {
+                self.dt_before2 = self.dt_before;
+                self.dt_before = dt;
+                return moved * dt.abs();
+            }
+        }
+        // The history moves on by a sample: before → before the last.
+        self.q_before2.copy_from(&self.q_before);
+        self.v_before2.copy_from(&self.v_before);
+        self.vdot_before2.copy_from(&self.vdot_before);
+        self.dt_before2 = self.dt_before;
+        if self.dt_before > 0.0 && vectors && (0.5..=2.0).contains(&ratio) {
             let moved = self.predict_quintic(dt);
             self.dt_before = dt;
             return moved * dt.abs();
@@ -673,10 +710,94 @@ impl Kinematics {
         norm
     }
 
+    /// The predicted rate `dq` of the polynomial of degree 8 through position, velocity and
+    /// acceleration at this sample and the two before (Hermite interpolation, extrapolated one
+    /// step), with the history moved on by a sample, `q` moved by dt·dq; returns
+    /// [`Self::scaled_norm`] of `dq`, as [`Self::predict_quintic`] does. The prediction is a
+    /// fixed combination of the nine values ([`octic_weights`], computed once for a step
+    /// pattern). On the shipped slider-crank it lands closer than the fifth order, which saves
+    /// one of the chord steps of [`Self::solve_position`].
+    fn predict_octic(&mut self, dt: f64) -> Option<f64> {
+        let (r1, r2) = (self.dt_before / dt, self.dt_before2 / dt);
+        // (The steps are differences of sample times, equal up to rounding: the weights for
+        // nearly the same ratios serve, the prediction being only the solve's start.)
+        let [c1, c2, _] = self.octic.0;
+        if (r1 - c1).abs() > WEIGHTS_REUSE * r1 || (r2 - c2).abs() > WEIGHTS_REUSE * r2 {
+            self.octic = ([r1, r2, 0.0], octic_weights(r1, r2));
+        }
+        let w = self.octic.1;
+        let (dt2, l) = (dt * dt, self.length_scale);
+        // The fifth-order move alongside (see `predict_quintic`), to check the two agree.
+        let h = -self.dt_before;
+        let r = dt / h;
+        let (r3, r4, r5) = (r * r * r, r * r * r * r, r * r * r * r * r);
+        let (mut norm, mut apart) = (0.0f64, 0.0f64);
+        let coordinates = self
+            .q
+            .as_slice()
+            .iter()
+            .zip(self.v.as_slice())
+            .zip(self.vdot.as_slice())
+            .zip(self.q_before.as_slice())
+            .zip(self.v_before.as_slice())
+            .zip(self.vdot_before.as_slice())
+            .zip(self.q_before2.as_slice())
+            .zip(self.v_before2.as_slice())
+            .zip(self.vdot_before2.as_slice())
+            .zip(self.dq.as_mut_slice())
+            .zip(&self.angular_velocities);
+        for ((((((((((&q, &v), &a), &qb), &vb), &ab), &qb2), &vb2), &ab2), dq), &angular) in
+            coordinates
+        {
+            // The move: the weights of the positions sum to 1, so q itself drops out.
+            let moved = w[1] * (qb - q)
+                + w[2] * (qb2 - q)
+                + dt * (w[3] * v + w[4] * vb + w[5] * vb2)
+                + dt2 * (w[6] * a + w[7] * ab + w[8] * ab2);
+            let r0 = qb - (q + v * h + 0.5 * a * h * h);
+            let rr1 = (vb - (v + a * h)) * h;
+            let rr2 = (ab - a) * h * h;
+            let y3 = 10.0 * r0 - 4.0 * rr1 + 0.5 * rr2;
+            let y4 = -15.0 * r0 + 7.0 * rr1 - rr2;
+            let y5 = 6.0 * r0 - 3.0 * rr1 + 0.5 * rr2;
+            let fifth = dt * (0.5 * dt * a + v) + y3 * r3 + y4 * r4 + y5 * r5;
+            let d = moved / dt;
+            *dq = d;
+            let unit = if angular { 1.0 } else { l };
+            norm = norm.max(d.abs() / unit);
+            apart = apart.max((moved - fifth).abs() / unit);
+        }
+        // Where the two orders disagree (a sharp turn of the path, near a change point) the
+        // higher one is no safer: the fifth order, whose steps stay on the branch, is taken.
+        if apart > OCTIC_AGREEMENT * norm * dt.abs() {
+            return None;
+        }
+        let history = self
+            .q
+            .as_mut_slice()
+            .iter_mut()
+            .zip(self.v.as_slice())
+            .zip(self.vdot.as_slice())
+            .zip(self.q_before.as_mut_slice())
+            .zip(self.v_before.as_mut_slice())
+            .zip(self.vdot_before.as_mut_slice())
+            .zip(self.q_before2.as_mut_slice())
+            .zip(self.v_before2.as_mut_slice())
+            .zip(self.vdot_before2.as_mut_slice())
+            .zip(self.dq.as_slice());
+        for (((((((((qi, &v), &a), qb), vb), ab), qb2), vb2), ab2), &d) in history {
+            (*qb2, *vb2, *ab2) = (*qb, *vb, *ab);
+            (*qb, *vb, *ab) = (*qi, v, a);
+            *qi += dt * d;
+        }
+        Some(norm)
+    }
+
     /// Drops the acceleration history of [`Self::predict`]'s third-order term: the next prediction
     /// is second order (after a move that was not one sample step, e.g. a continuation).
     pub fn forget_predictor(&mut self) {
         self.dt_before = 0.0;
+        self.dt_before2 = 0.0;
     }
 
     /// Largest component of a velocity-space vector, angles as they are and lengths over the length
@@ -698,5 +819,74 @@ impl Kinematics {
                     v.abs() / self.length_scale
                 })
             })
+    }
+}
+
+/// The weights of the eighth-order Hermite extrapolation one step ahead: with the nodes τ = 0,
+/// −r₁, −(r₁ + r₂) in units of the step (r₁, r₂ the two steps before over it), p(1) = Σ wᵢ yᵢ
+/// for the values y = (q₀, q₁, q₂, q̇₀, q̇₁, q̇₂, q̈₀, q̈₁, q̈₂) with the rates times the step and
+/// the accelerations times its square. The weights solve Vᵀw = e for the confluent Vandermonde
+/// matrix V of those nine conditions on the monomials τᵏ, k ≤ 8, and e = (1ᵏ).
+fn octic_weights(r1: f64, r2: f64) -> [f64; 9] {
+    let nodes = [0.0, -r1, -(r1 + r2)];
+    let mut v = nalgebra::SMatrix::<f64, 9, 9>::zeros();
+    for (i, &t) in nodes.iter().enumerate() {
+        for d in 0..3 {
+            let row = d * 3 + i;
+            for k in d..9 {
+                // d-th derivative of τᵏ: k!/(k−d)! τ^(k−d).
+                let falling: f64 = (0..d).map(|j| (k - j) as f64).product();
+                v[(row, k)] = falling * t.powi((k - d) as i32);
+            }
+        }
+    }
+    let e = nalgebra::SVector::<f64, 9>::repeat(1.0);
+    let w = v
+        .transpose()
+        .lu()
+        .solve(&e)
+        .expect("distinct nodes: the confluent Vandermonde matrix is regular");
+    std::array::from_fn(|i| w[i])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::octic_weights;
+
+    /// The eighth-order weights extrapolate every polynomial of degree 8 or less exactly: p(1)
+    /// from p, p′, p″ at 0, −r₁, −(r₁ + r₂), for even and uneven steps; and not one of degree 9.
+    #[test]
+    fn octic_weights_are_exact_to_degree_eight() {
+        for (r1, r2) in [(1.0, 1.0), (0.7, 1.3), (1.9, 0.6)] {
+            let w = octic_weights(r1, r2);
+            let nodes = [0.0, -r1, -(r1 + r2)];
+            let mut miss = 0.0f64;
+            for k in 0..=9i32 {
+                let kf = k as f64;
+                let p = |t: f64| t.powi(k);
+                let dp = |t: f64| if k >= 1 { kf * t.powi(k - 1) } else { 0.0 };
+                let ddp = |t: f64| {
+                    if k >= 2 {
+                        kf * (kf - 1.0) * t.powi(k - 2)
+                    } else {
+                        0.0
+                    }
+                };
+                let predicted: f64 = (0..3)
+                    .map(|i| {
+                        w[i] * p(nodes[i]) + w[3 + i] * dp(nodes[i]) + w[6 + i] * ddp(nodes[i])
+                    })
+                    .sum();
+                if k <= 8 {
+                    assert!(
+                        (predicted - 1.0).abs() < 1e-9,
+                        "r = ({r1}, {r2}), degree {k}: {predicted}"
+                    );
+                } else {
+                    miss = (predicted - 1.0).abs();
+                }
+            }
+            assert!(miss > 1e-3, "degree 9 reproduced too: {miss}");
+        }
     }
 }
