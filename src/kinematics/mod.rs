@@ -96,8 +96,9 @@ pub struct Kinematics {
     v_before2: DVector<f64>,
     vdot_before2: DVector<f64>,
     dt_before2: f64,
-    /// The weights of the eighth-order prediction ([`octic_weights`]) and the steps they are for.
-    octic: ([f64; 3], [f64; 9]),
+    /// The step ratios, the weights of the eighth-order prediction and those of its difference
+    /// from the fifth-order one ([`hermite_weights`]), for `predict_octic`.
+    octic: ([f64; 2], [f64; 9], [f64; 9]),
     /// `lu` holds the factorisation of φ_q at the last position solved, for the chord steps that
     /// start the next [`Self::solve_position`].
     lu_at_solution: bool,
@@ -206,7 +207,7 @@ impl Kinematics {
             v_before2: DVector::zeros(nv),
             vdot_before2: DVector::zeros(nv),
             dt_before2: 0.0,
-            octic: ([0.0; 3], [0.0; 9]),
+            octic: ([0.0; 2], [0.0; 9], [0.0; 9]),
             lu_at_solution: false,
             chord: true,
             angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
@@ -714,23 +715,30 @@ impl Kinematics {
     /// acceleration at this sample and the two before (Hermite interpolation, extrapolated one
     /// step), with the history moved on by a sample, `q` moved by dt·dq; returns
     /// [`Self::scaled_norm`] of `dq`, as [`Self::predict_quintic`] does. The prediction is a
-    /// fixed combination of the nine values ([`octic_weights`], computed once for a step
+    /// fixed combination of the nine values ([`hermite_weights`], computed once for a step
     /// pattern). On the shipped slider-crank it lands closer than the fifth order, which saves
     /// one of the chord steps of [`Self::solve_position`].
     fn predict_octic(&mut self, dt: f64) -> Option<f64> {
         let (r1, r2) = (self.dt_before / dt, self.dt_before2 / dt);
         // (The steps are differences of sample times, equal up to rounding: the weights for
         // nearly the same ratios serve, the prediction being only the solve's start.)
-        let [c1, c2, _] = self.octic.0;
+        let [c1, c2] = self.octic.0;
         if (r1 - c1).abs() > WEIGHTS_REUSE * r1 || (r2 - c2).abs() > WEIGHTS_REUSE * r2 {
-            self.octic = ([r1, r2, 0.0], octic_weights(r1, r2));
+            let octic = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
+            let fifth = hermite_weights(&[0.0, -r1]);
+            // (The fifth order's values in the octic's order: q₀ q₁ q̇₀ q̇₁ q̈₀ q̈₁ at 0 1 3 4 6 7.)
+            let mut apart = octic.clone();
+            for (k, i) in [0, 1, 3, 4, 6, 7].into_iter().enumerate() {
+                apart[i] -= fifth[k];
+            }
+            self.octic = (
+                [r1, r2],
+                octic.try_into().expect("nine"),
+                apart.try_into().expect("nine"),
+            );
         }
-        let w = self.octic.1;
+        let (w, apart_w) = (&self.octic.1, &self.octic.2);
         let (dt2, l) = (dt * dt, self.length_scale);
-        // The fifth-order move alongside (see `predict_quintic`), to check the two agree.
-        let h = -self.dt_before;
-        let r = dt / h;
-        let (r3, r4, r5) = (r * r * r, r * r * r * r, r * r * r * r * r);
         let (mut norm, mut apart) = (0.0f64, 0.0f64);
         let coordinates = self
             .q
@@ -749,45 +757,46 @@ impl Kinematics {
         for ((((((((((&q, &v), &a), &qb), &vb), &ab), &qb2), &vb2), &ab2), dq), &angular) in
             coordinates
         {
-            // The move: the weights of the positions sum to 1, so q itself drops out.
-            let moved = w[1] * (qb - q)
-                + w[2] * (qb2 - q)
-                + dt * (w[3] * v + w[4] * vb + w[5] * vb2)
-                + dt2 * (w[6] * a + w[7] * ab + w[8] * ab2);
-            let r0 = qb - (q + v * h + 0.5 * a * h * h);
-            let rr1 = (vb - (v + a * h)) * h;
-            let rr2 = (ab - a) * h * h;
-            let y3 = 10.0 * r0 - 4.0 * rr1 + 0.5 * rr2;
-            let y4 = -15.0 * r0 + 7.0 * rr1 - rr2;
-            let y5 = 6.0 * r0 - 3.0 * rr1 + 0.5 * rr2;
-            let fifth = dt * (0.5 * dt * a + v) + y3 * r3 + y4 * r4 + y5 * r5;
+            // The moves as combinations of the nine values: the weights of the positions sum
+            // to 1 (to 0 for the difference of the two orders), so q itself drops out.
+            let (d1, d2) = (qb - q, qb2 - q);
+            let (v, vb, vb2) = (dt * v, dt * vb, dt * vb2);
+            let (a, ab, ab2) = (dt2 * a, dt2 * ab, dt2 * ab2);
+            let moved = w[1] * d1
+                + w[2] * d2
+                + w[3] * v
+                + w[4] * vb
+                + w[5] * vb2
+                + w[6] * a
+                + w[7] * ab
+                + w[8] * ab2;
+            let off = apart_w[1] * d1
+                + apart_w[2] * d2
+                + apart_w[3] * v
+                + apart_w[4] * vb
+                + apart_w[5] * vb2
+                + apart_w[6] * a
+                + apart_w[7] * ab
+                + apart_w[8] * ab2;
             let d = moved / dt;
             *dq = d;
             let unit = if angular { 1.0 } else { l };
             norm = norm.max(d.abs() / unit);
-            apart = apart.max((moved - fifth).abs() / unit);
+            apart = apart.max(off.abs() / unit);
         }
         // Where the two orders disagree (a sharp turn of the path, near a change point) the
         // higher one is no safer: the fifth order, whose steps stay on the branch, is taken.
         if apart > OCTIC_AGREEMENT * norm * dt.abs() {
             return None;
         }
-        let history = self
-            .q
-            .as_mut_slice()
-            .iter_mut()
-            .zip(self.v.as_slice())
-            .zip(self.vdot.as_slice())
-            .zip(self.q_before.as_mut_slice())
-            .zip(self.v_before.as_mut_slice())
-            .zip(self.vdot_before.as_mut_slice())
-            .zip(self.q_before2.as_mut_slice())
-            .zip(self.v_before2.as_mut_slice())
-            .zip(self.vdot_before2.as_mut_slice())
-            .zip(self.dq.as_slice());
-        for (((((((((qi, &v), &a), qb), vb), ab), qb2), vb2), ab2), &d) in history {
-            (*qb2, *vb2, *ab2) = (*qb, *vb, *ab);
-            (*qb, *vb, *ab) = (*qi, v, a);
+        // The history moves on by a sample (buffers traded, then this sample's copied in).
+        std::mem::swap(&mut self.q_before2, &mut self.q_before);
+        std::mem::swap(&mut self.v_before2, &mut self.v_before);
+        std::mem::swap(&mut self.vdot_before2, &mut self.vdot_before);
+        copy(&mut self.q_before, &self.q);
+        copy(&mut self.v_before, &self.v);
+        copy(&mut self.vdot_before, &self.vdot);
+        for (qi, &d) in self.q.as_mut_slice().iter_mut().zip(self.dq.as_slice()) {
             *qi += dt * d;
         }
         Some(norm)
@@ -822,43 +831,41 @@ impl Kinematics {
     }
 }
 
-/// The weights of the eighth-order Hermite extrapolation one step ahead: with the nodes τ = 0,
-/// −r₁, −(r₁ + r₂) in units of the step (r₁, r₂ the two steps before over it), p(1) = Σ wᵢ yᵢ
-/// for the values y = (q₀, q₁, q₂, q̇₀, q̇₁, q̇₂, q̈₀, q̈₁, q̈₂) with the rates times the step and
-/// the accelerations times its square. The weights solve Vᵀw = e for the confluent Vandermonde
-/// matrix V of those nine conditions on the monomials τᵏ, k ≤ 8, and e = (1ᵏ).
-fn octic_weights(r1: f64, r2: f64) -> [f64; 9] {
-    let nodes = [0.0, -r1, -(r1 + r2)];
-    let mut v = nalgebra::SMatrix::<f64, 9, 9>::zeros();
+/// The weights of the Hermite extrapolation one step ahead through position, rate and
+/// acceleration at the `nodes` (τ in units of the step; 0 and the samples before, negative):
+/// p(1) = Σ wᵢ yᵢ for the values y = (the positions at the nodes, then the rates times the step,
+/// then the accelerations times its square), p of degree 3·nodes − 1. The weights solve Vᵀw = e
+/// for the confluent Vandermonde matrix V of those conditions on the monomials τᵏ, and e = (1ᵏ).
+fn hermite_weights(nodes: &[f64]) -> Vec<f64> {
+    let (n, m) = (nodes.len(), 3 * nodes.len());
+    let mut v = DMatrix::<f64>::zeros(m, m);
     for (i, &t) in nodes.iter().enumerate() {
         for d in 0..3 {
-            let row = d * 3 + i;
-            for k in d..9 {
+            for k in d..m {
                 // d-th derivative of τᵏ: k!/(k−d)! τ^(k−d).
                 let falling: f64 = (0..d).map(|j| (k - j) as f64).product();
-                v[(row, k)] = falling * t.powi((k - d) as i32);
+                v[(d * n + i, k)] = falling * t.powi((k - d) as i32);
             }
         }
     }
-    let e = nalgebra::SVector::<f64, 9>::repeat(1.0);
-    let w = v
-        .transpose()
+    v.transpose()
         .lu()
-        .solve(&e)
-        .expect("distinct nodes: the confluent Vandermonde matrix is regular");
-    std::array::from_fn(|i| w[i])
+        .solve(&DVector::repeat(m, 1.0))
+        .expect("distinct nodes: the confluent Vandermonde matrix is regular")
+        .as_slice()
+        .to_vec()
 }
 
 #[cfg(test)]
 mod tests {
-    use super::octic_weights;
+    use super::hermite_weights;
 
     /// The eighth-order weights extrapolate every polynomial of degree 8 or less exactly: p(1)
     /// from p, p′, p″ at 0, −r₁, −(r₁ + r₂), for even and uneven steps; and not one of degree 9.
     #[test]
     fn octic_weights_are_exact_to_degree_eight() {
         for (r1, r2) in [(1.0, 1.0), (0.7, 1.3), (1.9, 0.6)] {
-            let w = octic_weights(r1, r2);
+            let w = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
             let nodes = [0.0, -r1, -(r1 + r2)];
             let mut miss = 0.0f64;
             for k in 0..=9i32 {
