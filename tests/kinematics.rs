@@ -207,6 +207,41 @@ fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
     );
 }
 
+/// With three samples of history at one step (from the fourth sample on) the prediction is of
+/// eighth order ([`Kinematics::predict`]): on the planar slider-crank at 5° steps it lands within
+/// 5e-10 of the solution (scale-free; 1.1e-10 observed), fifty times closer than the fifth order
+/// above (6e-9 observed), so that a single chord step usually closes the loop.
+#[test]
+fn the_prediction_is_eighth_order_with_three_samples_of_history() {
+    let speed = 150.0;
+    let step = 5f64.to_radians();
+    let s = scene(
+        "robots/slider_crank.urdf",
+        "crank_joint",
+        speed,
+        0.2,
+        step,
+        40,
+    );
+    let model = s.model.as_ref();
+    let l = model.length_scale();
+    let mut a = Analysis::new(&s);
+    let mut eighth = 0.0f64;
+    for k in 0..40 {
+        let mut ahead = a.kin.clone();
+        a.sample(k, &Options::default()).unwrap();
+        if k < 4 {
+            continue;
+        }
+        ahead.predict(model, step / speed);
+        eighth = (0..model.nv()).fold(eighth, |m, i| {
+            let scale = if model.velocity_is_angular(i) { 1.0 } else { l };
+            m.max((ahead.q[i] - a.kin.q[i]).abs() / scale)
+        });
+    }
+    assert!(eighth < 5e-10, "prediction off by {eighth:e}");
+}
+
 /// The planar evaluation walks a pin's two rows together ([`RowBlock`]); its φ, φ_q and bias
 /// are the row-by-row ones bit for bit (the model without a plan evaluates a row at a time), at
 /// configurations off the constraints with nonzero velocities, on the slider-crank and the
