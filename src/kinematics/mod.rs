@@ -724,18 +724,14 @@ impl Kinematics {
         // nearly the same ratios serve, the prediction being only the solve's start.)
         let [c1, c2] = self.octic.0;
         if (r1 - c1).abs() > WEIGHTS_REUSE * r1 || (r2 - c2).abs() > WEIGHTS_REUSE * r2 {
-            let octic = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
-            let fifth = hermite_weights(&[0.0, -r1]);
+            let octic: [f64; 9] = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
+            let fifth: [f64; 6] = hermite_weights(&[0.0, -r1]);
             // (The fifth order's values in the octic's order: q₀ q₁ q̇₀ q̇₁ q̈₀ q̈₁ at 0 1 3 4 6 7.)
-            let mut apart = octic.clone();
+            let mut apart = octic;
             for (k, i) in [0, 1, 3, 4, 6, 7].into_iter().enumerate() {
                 apart[i] -= fifth[k];
             }
-            self.octic = (
-                [r1, r2],
-                octic.try_into().expect("nine"),
-                apart.try_into().expect("nine"),
-            );
+            self.octic = ([r1, r2], octic, apart);
         }
         let (w, apart_w) = (&self.octic.1, &self.octic.2);
         let (dt2, l) = (dt * dt, self.length_scale);
@@ -836,24 +832,49 @@ impl Kinematics {
 /// p(1) = Σ wᵢ yᵢ for the values y = (the positions at the nodes, then the rates times the step,
 /// then the accelerations times its square), p of degree 3·nodes − 1. The weights solve Vᵀw = e
 /// for the confluent Vandermonde matrix V of those conditions on the monomials τᵏ, and e = (1ᵏ).
-fn hermite_weights(nodes: &[f64]) -> Vec<f64> {
-    let (n, m) = (nodes.len(), 3 * nodes.len());
-    let mut v = DMatrix::<f64>::zeros(m, m);
+///
+/// Fixed-size (M = 3·nodes conditions), so that no sample allocates (tests/allocation.rs).
+fn hermite_weights<const M: usize>(nodes: &[f64]) -> [f64; M] {
+    let n = nodes.len();
+    debug_assert_eq!(3 * n, M, "three conditions a node");
+    // a = Vᵀ, row-major: a[k][row] is V's entry (row, k).
+    let mut a = [[0.0; M]; M];
     for (i, &t) in nodes.iter().enumerate() {
         for d in 0..3 {
-            for k in d..m {
+            for (k, ak) in a.iter_mut().enumerate().skip(d) {
                 // d-th derivative of τᵏ: k!/(k−d)! τ^(k−d).
                 let falling: f64 = (0..d).map(|j| (k - j) as f64).product();
-                v[(d * n + i, k)] = falling * t.powi((k - d) as i32);
+                ak[d * n + i] = falling * t.powi((k - d) as i32);
             }
         }
     }
-    v.transpose()
-        .lu()
-        .solve(&DVector::repeat(m, 1.0))
-        .expect("distinct nodes: the confluent Vandermonde matrix is regular")
-        .as_slice()
-        .to_vec()
+    // Gaussian elimination with partial pivoting, once for a step pattern.
+    let mut w = [1.0; M];
+    for c in 0..M {
+        let p = (c..M)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .expect("rows left");
+        assert!(
+            a[p][c] != 0.0,
+            "distinct nodes: the confluent Vandermonde matrix is regular"
+        );
+        a.swap(c, p);
+        w.swap(c, p);
+        let (done, below) = a.split_at_mut(c + 1);
+        let pivot_row = &done[c];
+        for (r, row) in below.iter_mut().enumerate() {
+            let f = row[c] / pivot_row[c];
+            for (x, &y) in row[c..].iter_mut().zip(&pivot_row[c..]) {
+                *x -= f * y;
+            }
+            w[c + 1 + r] -= f * w[c];
+        }
+    }
+    for c in (0..M).rev() {
+        let tail: f64 = (c + 1..M).map(|j| a[c][j] * w[j]).sum();
+        w[c] = (w[c] - tail) / a[c][c];
+    }
+    w
 }
 
 #[cfg(test)]
@@ -865,7 +886,7 @@ mod tests {
     #[test]
     fn octic_weights_are_exact_to_degree_eight() {
         for (r1, r2) in [(1.0, 1.0), (0.7, 1.3), (1.9, 0.6)] {
-            let w = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
+            let w: [f64; 9] = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
             let nodes = [0.0, -r1, -(r1 + r2)];
             let mut miss = 0.0f64;
             for k in 0..=9i32 {
