@@ -619,8 +619,11 @@ impl Kinematics {
     /// positions are vectors ([`Model::positions_are_vectors`]) and the step is about the last
     /// one, to fifth order, the quintic through position, velocity and acceleration at both
     /// samples. On the shipped slider-crank the fifth order cuts the prediction's error about
-    /// 30-fold, which saves one of the three chord steps of [`Self::solve_position`]. Returns
-    /// the size of the predicted move, measured as [`Self::correction`] is.
+    /// 30-fold, which saves one of the three chord steps of [`Self::solve_position`]. With a
+    /// third sample of history at about the same step, to eighth order (`predict_octic`), where
+    /// it agrees with the fifth: about fifty times closer again on the slider-crank, which saves
+    /// another chord step on most samples. Returns the size of the predicted move, measured as
+    /// [`Self::correction`] is.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
         let ratio = dt / self.dt_before;
         let ratio2 = self.dt_before2 / self.dt_before;
