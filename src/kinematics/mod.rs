@@ -90,6 +90,15 @@ pub struct Kinematics {
     /// [`Self::predict`] (models whose positions are vectors).
     q_before: DVector<f64>,
     v_before: DVector<f64>,
+    /// The position, velocities and accelerations of the sample before those, and the step
+    /// between the two (0 until there are three samples), for the eighth-order prediction.
+    q_before2: DVector<f64>,
+    v_before2: DVector<f64>,
+    vdot_before2: DVector<f64>,
+    dt_before2: f64,
+    /// The step ratios, the weights of the eighth-order prediction and those of its difference
+    /// from the fifth-order one ([`hermite_weights`]), for `predict_octic`.
+    octic: ([f64; 2], [f64; 9], [f64; 9]),
     /// `lu` holds the factorisation of φ_q at the last position solved, for the chord steps that
     /// start the next [`Self::solve_position`].
     lu_at_solution: bool,
@@ -99,6 +108,12 @@ pub struct Kinematics {
     /// coordinate, asked once: the scale-free norms run at every Newton step.
     angle_rows: Vec<bool>,
     angular_velocities: Vec<bool>,
+    /// Whether the last [`Self::solve_position`] converged within tolerance of a singular
+    /// position (see [`Self::singular_within_tolerance`]): such a sample is refused.
+    pub singular: bool,
+    /// Scratch of [`Self::singular_within_tolerance`]: φ at the solution, φ on either side.
+    phi_at: DVector<f64>,
+    phi_side: DVector<f64>,
 }
 
 /// Why the position problem has no solution near the guess.
@@ -119,6 +134,27 @@ pub enum AssemblyFailure {
 /// Relative pivot size below which φ_q counts as singular.
 pub const SINGULAR_PIVOT_RATIO: f64 = 1e-12;
 const MAX_NEWTON: usize = 50;
+/// The eighth-order prediction is taken where it moves within this fraction of the move from the
+/// fifth-order one (see `predict_octic`).
+const OCTIC_AGREEMENT: f64 = 1e-5;
+/// The weights of the eighth-order prediction are reused for step ratios within this relative
+/// difference.
+const WEIGHTS_REUSE: f64 = 1e-9;
+/// Below this relative pivot of φ_q at a converged position [`Kinematics::solve_position`] asks
+/// whether a singular position lies within the tolerance ([`Kinematics::singular_within_tolerance`]).
+/// At a singular position the residual grows only quadratically with the distance from it, so a
+/// residual within [`POSITION_TOL`] leaves the pivot anywhere up to about √[`POSITION_TOL`]: on
+/// the flat parallelogram of tests/singular.rs the converged position landed with pivots between
+/// 5e-12 and 1.2e-6, depending on the start.
+const SINGULAR_CHECK_BELOW: f64 = 1e-4;
+/// A singular position whose constraint residual is predicted within this many times
+/// [`POSITION_TOL`] of the converged one counts as the solution: the tolerance cannot tell them
+/// apart. A converged position next to a singular one is at most [`POSITION_TOL`] from it (the
+/// singular one solves the equations), so the factor is the margin of the quadratic model.
+const SINGULAR_WITHIN: f64 = 10.0;
+/// Scale-free step (rad, or lengths over the length scale) along the near-null direction at which
+/// [`Kinematics::singular_within_tolerance`] evaluates φ and φ_q's pivot on either side.
+const CURVATURE_STEP: f64 = 1e-3;
 /// Scale-free tolerance on the constraint residual (lengths over the length scale, angles in rad).
 const POSITION_TOL: f64 = 1e-13;
 /// At most this many chord steps with the last solution's factorisation start a position solve.
@@ -167,10 +203,18 @@ impl Kinematics {
             dt_before: 0.0,
             q_before: DVector::zeros(model.nq()),
             v_before: DVector::zeros(nv),
+            q_before2: DVector::zeros(model.nq()),
+            v_before2: DVector::zeros(nv),
+            vdot_before2: DVector::zeros(nv),
+            dt_before2: 0.0,
+            octic: ([0.0; 2], [0.0; 9], [0.0; 9]),
             lu_at_solution: false,
             chord: true,
             angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
             angular_velocities: (0..nv).map(|i| model.velocity_is_angular(i)).collect(),
+            singular: false,
+            phi_at: DVector::zeros(m),
+            phi_side: DVector::zeros(m),
         }
     }
 
@@ -288,6 +332,7 @@ impl Kinematics {
         );
         // Cleared until a factorisation at a solution is in place again (a failed one is not).
         let chord = std::mem::replace(&mut self.lu_at_solution, false) && self.chord;
+        self.singular = false;
         // A fully driven tree: forward kinematics satisfies the constraints at once (checked).
         if let Some(tree) = self.lu.tree() {
             if model.tree_positions(tree.blocks(), self.q.as_mut_slice(), &targets.position) {
@@ -320,6 +365,7 @@ impl Kinematics {
                     self.factor_at_q(model)?;
                 }
                 self.lu_at_solution = true;
+                self.singular = self.singular_within_tolerance(model);
                 return Ok(it);
             }
             jacobian_at_q = false;
@@ -349,9 +395,101 @@ impl Kinematics {
         if res <= POSITION_TOL * 1e3 {
             self.factor_at_q(model)?;
             self.lu_at_solution = true;
+            self.singular = self.singular_within_tolerance(model);
             return Ok(MAX_NEWTON);
         }
         Err(AssemblyFailure::NoConvergence { residual: res })
+    }
+
+    /// Whether a position where φ_q is singular satisfies the constraints as well as the
+    /// converged `q` does, to [`SINGULAR_WITHIN`] × [`POSITION_TOL`]: then the tolerance cannot
+    /// tell the solution from a singular position, whatever φ_q's pivot at `q`, which depends on
+    /// where Newton stopped (near a singular root the residual is quadratic in the distance, the
+    /// pivot linear). Asked only where the pivot is below [`SINGULAR_CHECK_BELOW`] (a few
+    /// samples near singular positions; four evaluations and three factorisations); expects φ
+    /// and φ_q evaluated and φ_q factorised at `q`, and leaves them so.
+    ///
+    /// In scale-free units (angle rows and coordinates as they are, lengths over the length scale):
+    /// two steps of inverse iteration with the LU give the near-null direction n (|n| = 1). Near a
+    /// singular position at q + t₀n the pivot is a·|t − t₀| along q + t n (a simple loss of
+    /// rank), so that the pivots p± at q ± s n give a = (p₊ + p₋)/2s when |t₀| < s, and
+    /// |t₀| = p₀/a; φ there differs from φ at `q` by h t₀²/2 (h: φ's second difference along n;
+    /// the first-order change lies in the range of φ_q, which the other coordinates make up). At a
+    /// regular position with a small pivot that does not vanish along n, p± ≈ p₀ and |t₀| ≈ s,
+    /// far beyond the tolerance.
+    fn singular_within_tolerance(&mut self, model: &dyn Model) -> bool {
+        if self.lu.pivot_ratio() >= SINGULAR_CHECK_BELOW || self.reduction.is_some() {
+            return false;
+        }
+        let l = self.length_scale;
+        let nv = self.dq.len();
+        // Row and coordinate scales: scaled = value × scale.
+        let row_scale = |k: usize, rows: &[bool]| if rows[k] { 1.0 } else { 1.0 / l };
+        // u: a unit start in scaled rows, then the direction the LU brings out.
+        let mut u = DVector::from_fn(nv, |k, _| 1.0 + 0.5 * ((k * 7 % 5) as f64 - 2.0) / 2.0);
+        for _ in 0..2 {
+            // (Not zero: the start, then a solution checked below.)
+            let norm = u.norm();
+            u /= norm;
+            // x = φ_q⁻¹ (u in model rows), then in scaled coordinates.
+            for (k, v) in u.iter_mut().enumerate() {
+                *v /= row_scale(k, &self.angle_rows);
+            }
+            self.lu.solve(&mut u);
+            for (k, v) in u.iter_mut().enumerate() {
+                *v *= row_scale(k, &self.angular_velocities);
+            }
+            let size = u.norm();
+            if !(size.is_finite() && size > 0.0) {
+                return false;
+            }
+            // n = x / |x| (scaled); σ = 1 / |x|.
+            self.dq.copy_from(&(&u / size));
+        }
+        // φ and the pivot at q ± s n.
+        let p0 = self.lu.pivot_ratio();
+        self.phi_at.copy_from(&self.eval.phi);
+        copy(&mut self.q_old, &self.q);
+        let s = CURVATURE_STEP;
+        let mut step = self.dq.clone();
+        for (k, v) in step.iter_mut().enumerate() {
+            *v /= row_scale(k, &self.angular_velocities);
+        }
+        let mut pivots = 0.0;
+        for side in [1.0, -1.0] {
+            copy(&mut self.q, &self.q_old);
+            model.integrate(self.q.as_mut_slice(), step.as_slice(), side * s);
+            self.eval_at_q(model, PHI_AND_JACOBIAN);
+            // (A failed factorisation counts as a zero pivot.)
+            if self.lu.factor_jacobian(&self.eval.jac, false) {
+                pivots += self.lu.pivot_ratio();
+            }
+            if side > 0.0 {
+                self.phi_side.copy_from(&self.eval.phi);
+            }
+        }
+        // h = (φ₊ + φ₋ − 2φ) / s², its largest scaled row.
+        let h = (0..self.phi_at.len()).fold(0.0f64, |m, k| {
+            let d = self.phi_side[k] + self.eval.phi[k] - 2.0 * self.phi_at[k];
+            m.max((d / (s * s) * row_scale(k, &self.angle_rows)).abs())
+        });
+        // Back to `q`, its φ, φ_q and factorisation.
+        copy(&mut self.q, &self.q_old);
+        copy(&mut self.eval.phi, &self.phi_at);
+        self.eval_at_q(model, EvalParts::JACOBIAN);
+        let refactored = self.lu.factor_jacobian(&self.eval.jac, false);
+        debug_assert!(
+            refactored && self.lu.pivot_ratio() == p0,
+            "the same factorisation"
+        );
+        // Near a singular position at t₀ along n the pivot is a·|t − t₀|; from q ± s n with
+        // |t₀| < s, a = (p₊ + p₋) / 2s, and |t₀| = p₀ / a. φ there differs by h t₀² / 2.
+        let slope = pivots / (2.0 * s);
+        if slope.is_nan() || slope <= 0.0 {
+            return false;
+        }
+        let t0 = p0 / slope;
+        t0 < s && 0.5 * h * t0 * t0 <= SINGULAR_WITHIN * POSITION_TOL
     }
 
     /// Chord steps from `q`, whose `res` [`Self::scaled_residual`] has just computed, with the
@@ -481,11 +619,32 @@ impl Kinematics {
     /// positions are vectors ([`Model::positions_are_vectors`]) and the step is about the last
     /// one, to fifth order, the quintic through position, velocity and acceleration at both
     /// samples. On the shipped slider-crank the fifth order cuts the prediction's error about
-    /// 30-fold, which saves one of the three chord steps of [`Self::solve_position`]. Returns
-    /// the size of the predicted move, measured as [`Self::correction`] is.
+    /// 30-fold, which saves one of the three chord steps of [`Self::solve_position`]. With a
+    /// third sample of history at about the same step, to eighth order (`predict_octic`), where
+    /// it agrees with the fifth: about fifty times closer again on the slider-crank, which saves
+    /// another chord step on most samples. Returns the size of the predicted move, measured as
+    /// [`Self::correction`] is.
     pub fn predict(&mut self, model: &dyn Model, dt: f64) -> f64 {
         let ratio = dt / self.dt_before;
-        if self.dt_before > 0.0 && model.positions_are_vectors() && (0.5..=2.0).contains(&ratio) {
+        let ratio2 = self.dt_before2 / self.dt_before;
+        let vectors = model.positions_are_vectors();
+        if self.dt_before2 > 0.0
+            && vectors
+            && (0.5..=2.0).contains(&ratio)
+            && (0.5..=2.0).contains(&ratio2)
+        {
+            if let Some(moved) = self.predict_octic(dt) {
+                self.dt_before2 = self.dt_before;
+                self.dt_before = dt;
+                return moved * dt.abs();
+            }
+        }
+        // The history moves on by a sample: before → before the last.
+        self.q_before2.copy_from(&self.q_before);
+        self.v_before2.copy_from(&self.v_before);
+        self.vdot_before2.copy_from(&self.vdot_before);
+        self.dt_before2 = self.dt_before;
+        if self.dt_before > 0.0 && vectors && (0.5..=2.0).contains(&ratio) {
             let moved = self.predict_quintic(dt);
             self.dt_before = dt;
             return moved * dt.abs();
@@ -555,10 +714,98 @@ impl Kinematics {
         norm
     }
 
+    /// The predicted rate `dq` of the polynomial of degree 8 through position, velocity and
+    /// acceleration at this sample and the two before (Hermite interpolation, extrapolated one
+    /// step), with the history moved on by a sample, `q` moved by dt·dq; returns
+    /// [`Self::scaled_norm`] of `dq`, as [`Self::predict_quintic`] does. The prediction is a
+    /// fixed combination of the nine values ([`hermite_weights`], computed once for a step
+    /// pattern). On the shipped slider-crank it lands closer than the fifth order, which saves
+    /// one of the chord steps of [`Self::solve_position`].
+    fn predict_octic(&mut self, dt: f64) -> Option<f64> {
+        let (r1, r2) = (self.dt_before / dt, self.dt_before2 / dt);
+        // (The steps are differences of sample times, equal up to rounding: the weights for
+        // nearly the same ratios serve, the prediction being only the solve's start.)
+        let [c1, c2] = self.octic.0;
+        if (r1 - c1).abs() > WEIGHTS_REUSE * r1 || (r2 - c2).abs() > WEIGHTS_REUSE * r2 {
+            let octic: [f64; 9] = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
+            let fifth: [f64; 6] = hermite_weights(&[0.0, -r1]);
+            // (The fifth order's values in the octic's order: q₀ q₁ q̇₀ q̇₁ q̈₀ q̈₁ at 0 1 3 4 6 7.)
+            let mut apart = octic;
+            for (k, i) in [0, 1, 3, 4, 6, 7].into_iter().enumerate() {
+                apart[i] -= fifth[k];
+            }
+            self.octic = ([r1, r2], octic, apart);
+        }
+        let (w, apart_w) = (&self.octic.1, &self.octic.2);
+        let (dt2, l) = (dt * dt, self.length_scale);
+        let (mut norm, mut apart) = (0.0f64, 0.0f64);
+        let coordinates = self
+            .q
+            .as_slice()
+            .iter()
+            .zip(self.v.as_slice())
+            .zip(self.vdot.as_slice())
+            .zip(self.q_before.as_slice())
+            .zip(self.v_before.as_slice())
+            .zip(self.vdot_before.as_slice())
+            .zip(self.q_before2.as_slice())
+            .zip(self.v_before2.as_slice())
+            .zip(self.vdot_before2.as_slice())
+            .zip(self.dq.as_mut_slice())
+            .zip(&self.angular_velocities);
+        for ((((((((((&q, &v), &a), &qb), &vb), &ab), &qb2), &vb2), &ab2), dq), &angular) in
+            coordinates
+        {
+            // The moves as combinations of the nine values: the weights of the positions sum
+            // to 1 (to 0 for the difference of the two orders), so q itself drops out.
+            let (d1, d2) = (qb - q, qb2 - q);
+            let (v, vb, vb2) = (dt * v, dt * vb, dt * vb2);
+            let (a, ab, ab2) = (dt2 * a, dt2 * ab, dt2 * ab2);
+            let moved = w[1] * d1
+                + w[2] * d2
+                + w[3] * v
+                + w[4] * vb
+                + w[5] * vb2
+                + w[6] * a
+                + w[7] * ab
+                + w[8] * ab2;
+            let off = apart_w[1] * d1
+                + apart_w[2] * d2
+                + apart_w[3] * v
+                + apart_w[4] * vb
+                + apart_w[5] * vb2
+                + apart_w[6] * a
+                + apart_w[7] * ab
+                + apart_w[8] * ab2;
+            let d = moved / dt;
+            *dq = d;
+            let unit = if angular { 1.0 } else { l };
+            norm = norm.max(d.abs() / unit);
+            apart = apart.max(off.abs() / unit);
+        }
+        // Where the two orders disagree (a sharp turn of the path, near a change point) the
+        // higher one is no safer: the fifth order, whose steps stay on the branch, is taken.
+        if apart > OCTIC_AGREEMENT * norm * dt.abs() {
+            return None;
+        }
+        // The history moves on by a sample (buffers traded, then this sample's copied in).
+        std::mem::swap(&mut self.q_before2, &mut self.q_before);
+        std::mem::swap(&mut self.v_before2, &mut self.v_before);
+        std::mem::swap(&mut self.vdot_before2, &mut self.vdot_before);
+        copy(&mut self.q_before, &self.q);
+        copy(&mut self.v_before, &self.v);
+        copy(&mut self.vdot_before, &self.vdot);
+        for (qi, &d) in self.q.as_mut_slice().iter_mut().zip(self.dq.as_slice()) {
+            *qi += dt * d;
+        }
+        Some(norm)
+    }
+
     /// Drops the acceleration history of [`Self::predict`]'s third-order term: the next prediction
     /// is second order (after a move that was not one sample step, e.g. a continuation).
     pub fn forget_predictor(&mut self) {
         self.dt_before = 0.0;
+        self.dt_before2 = 0.0;
     }
 
     /// Largest component of a velocity-space vector, angles as they are and lengths over the length
@@ -580,5 +827,97 @@ impl Kinematics {
                     v.abs() / self.length_scale
                 })
             })
+    }
+}
+
+/// The weights of the Hermite extrapolation one step ahead through position, rate and
+/// acceleration at the `nodes` (τ in units of the step; 0 and the samples before, negative):
+/// p(1) = Σ wᵢ yᵢ for the values y = (the positions at the nodes, then the rates times the step,
+/// then the accelerations times its square), p of degree 3·nodes − 1. The weights solve Vᵀw = e
+/// for the confluent Vandermonde matrix V of those conditions on the monomials τᵏ, and e = (1ᵏ).
+///
+/// Fixed-size (M = 3·nodes conditions), so that no sample allocates (tests/allocation.rs).
+fn hermite_weights<const M: usize>(nodes: &[f64]) -> [f64; M] {
+    let n = nodes.len();
+    debug_assert_eq!(3 * n, M, "three conditions a node");
+    // a = Vᵀ, row-major: a[k][row] is V's entry (row, k).
+    let mut a = [[0.0; M]; M];
+    for (i, &t) in nodes.iter().enumerate() {
+        for d in 0..3 {
+            for (k, ak) in a.iter_mut().enumerate().skip(d) {
+                // d-th derivative of τᵏ: k!/(k−d)! τ^(k−d).
+                let falling: f64 = (0..d).map(|j| (k - j) as f64).product();
+                ak[d * n + i] = falling * t.powi((k - d) as i32);
+            }
+        }
+    }
+    // Gaussian elimination with partial pivoting, once for a step pattern.
+    let mut w = [1.0; M];
+    for c in 0..M {
+        let p = (c..M)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .expect("rows left");
+        assert!(
+            a[p][c] != 0.0,
+            "distinct nodes: the confluent Vandermonde matrix is regular"
+        );
+        a.swap(c, p);
+        w.swap(c, p);
+        let (done, below) = a.split_at_mut(c + 1);
+        let pivot_row = &done[c];
+        for (r, row) in below.iter_mut().enumerate() {
+            let f = row[c] / pivot_row[c];
+            for (x, &y) in row[c..].iter_mut().zip(&pivot_row[c..]) {
+                *x -= f * y;
+            }
+            w[c + 1 + r] -= f * w[c];
+        }
+    }
+    for c in (0..M).rev() {
+        let tail: f64 = (c + 1..M).map(|j| a[c][j] * w[j]).sum();
+        w[c] = (w[c] - tail) / a[c][c];
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hermite_weights;
+
+    /// The eighth-order weights extrapolate every polynomial of degree 8 or less exactly: p(1)
+    /// from p, p′, p″ at 0, −r₁, −(r₁ + r₂), for even and uneven steps; and not one of degree 9.
+    #[test]
+    fn octic_weights_are_exact_to_degree_eight() {
+        for (r1, r2) in [(1.0, 1.0), (0.7, 1.3), (1.9, 0.6)] {
+            let w: [f64; 9] = hermite_weights(&[0.0, -r1, -(r1 + r2)]);
+            let nodes = [0.0, -r1, -(r1 + r2)];
+            let mut miss = 0.0f64;
+            for k in 0..=9i32 {
+                let kf = k as f64;
+                let p = |t: f64| t.powi(k);
+                let dp = |t: f64| if k >= 1 { kf * t.powi(k - 1) } else { 0.0 };
+                let ddp = |t: f64| {
+                    if k >= 2 {
+                        kf * (kf - 1.0) * t.powi(k - 2)
+                    } else {
+                        0.0
+                    }
+                };
+                let predicted: f64 = (0..3)
+                    .map(|i| {
+                        w[i] * p(nodes[i]) + w[3 + i] * dp(nodes[i]) + w[6 + i] * ddp(nodes[i])
+                    })
+                    .sum();
+                if k <= 8 {
+                    assert!(
+                        (predicted - 1.0).abs() < 1e-9,
+                        "r = ({r1}, {r2}), degree {k}: {predicted}"
+                    );
+                } else {
+                    miss = (predicted - 1.0).abs();
+                }
+            }
+            assert!(miss > 1e-3, "degree 9 reproduced too: {miss}");
+        }
     }
 }
