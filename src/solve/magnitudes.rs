@@ -180,6 +180,40 @@ impl Magnitudes {
         true
     }
 
+    /// Whether the current iterate may meet the relative criterion `tol`, from the laws alone
+    /// (`f_of_lambda`, the magnitudes hₖ + cₖ at its λ): the residual there is R = D(f − f(λ))
+    /// to rounding, and every row's scale is at least |bᵢ| and |(b + D f)ᵢ| (= |(φ_qᵀλ)ᵢ|), so
+    /// where max|Rᵢ| exceeds 10·tol times the largest of those, taken over force rows and moment
+    /// rows apart as the residual takes them, the criterion is all but certainly not met and its
+    /// full evaluation is spared. (A wrong "no" costs one iteration, not a wrong result: the
+    /// criterion is still decided on the full residual.)
+    pub fn may_meet(&self, p: &Problem, f_of_lambda: &[f64], tol: f64) -> bool {
+        let (b, moment) = (p.b.as_slice(), &p.moment_rows[..p.b.len()]);
+        let (mut rf, mut rm, mut sf, mut sm) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for (b, &m) in b.iter().zip(moment) {
+            let v = b.abs();
+            if m {
+                sm = if v > sm { v } else { sm };
+            } else {
+                sf = if v > sf { v } else { sf };
+            }
+        }
+        for (t, (&f, &fl)) in p.terms.iter().zip(self.f.iter().zip(f_of_lambda)) {
+            for &(i, d) in &t.geometry.dir {
+                let (ri, si) = ((d * (f - fl)).abs(), (b[i] + d * f).abs());
+                let (r, s) = if moment[i] {
+                    (&mut rm, &mut sm)
+                } else {
+                    (&mut rf, &mut sf)
+                };
+                *r = if ri > *r { ri } else { *r };
+                *s = if si > *s { si } else { *s };
+            }
+        }
+        let (r, s) = ([rf, rm], [sf, sm]);
+        (0..2).all(|g| r[g] <= 10.0 * tol * s[g])
+    }
+
     /// f ← f_prev − α·step: a point on the last Newton step.
     pub fn along_step(&mut self, alpha: f64) {
         for ((f, p), s) in self.f.iter_mut().zip(&self.prev).zip(self.step.iter()) {
@@ -231,5 +265,28 @@ mod tests {
         assert_eq!(a.iterations, b.iterations);
         assert!((&on_lambda - &on_f).amax() < 1e-12, "{on_lambda} vs {on_f}");
         assert!(relative_residual(&p, &on_f, &mut ws) <= 1e-14);
+    }
+
+    /// A start that already meets the criterion takes no iteration (the laws say it may, the
+    /// residual confirms it); one slightly off takes one.
+    #[test]
+    fn a_start_that_meets_the_criterion_takes_no_iteration() {
+        let fixture = super::super::fixtures::two_journals(0.3);
+        let (jac, p) = (&fixture.jac, fixture.problem());
+        let mut jlu = Factorization::for_size(4);
+        assert!(jlu.factor_jacobian(jac, false));
+        let mut ws = Workspace::new(4);
+        prepare(&p, Method::Newton, &mut jlu, &mut ws, None);
+        let mut lambda = DVector::zeros(4);
+        let exact = Criterion::Relative(1e-14);
+        newton::iterate_magnitudes(&p, exact, &mut ws, None, &mut lambda, false).unwrap();
+        let solved = ws.magnitudes.current().to_vec();
+        let criterion = Criterion::Relative(1e-10);
+        let again =
+            newton::iterate_magnitudes(&p, criterion, &mut ws, Some(&solved), &mut lambda, true);
+        assert_eq!(again.unwrap().iterations, 0);
+        let off: Vec<f64> = solved.iter().map(|f| f * (1.0 + 1e-6)).collect();
+        let off = newton::iterate_magnitudes(&p, criterion, &mut ws, Some(&off), &mut lambda, true);
+        assert_eq!(off.unwrap().iterations, 1);
     }
 }

@@ -125,11 +125,11 @@ fn iterate_with(
 /// iterates, line search, stall rule and criterion as [`iterate_with`] on λ, with every iterate
 /// λ = λ₀ + W f. `give_up_on_stall` as in [`iterate_from_guess`].
 ///
-/// The start is not tested against the criterion: from the warm start one step nearly always
-/// meets it, and the residual at the start (a full evaluation, about as costly as the step) is
-/// then not needed. It is evaluated only when the first full step does not meet the criterion,
-/// for the line search's comparison. So the count is at least one, where the test on λ counts
-/// zero for a start that already meets the criterion.
+/// The start's residual (a full evaluation, about as costly as the step) is evaluated only where
+/// the start may meet the criterion ([`super::magnitudes::Magnitudes::may_meet`], from the laws
+/// alone), and then the sample takes no iteration when it does; from the warm start one step
+/// nearly always meets the criterion, and the start's residual is otherwise needed only when that
+/// first full step does not, for the line search's comparison.
 pub(super) fn iterate_magnitudes(
     p: &Problem,
     criterion: Criterion,
@@ -143,6 +143,18 @@ pub(super) fn iterate_magnitudes(
     evaluate_laws(p, lambda, ws);
     // The residual at the current iterate, once known.
     let mut res: Option<f64> = None;
+    if let Criterion::Relative(tol) = criterion {
+        if ws.magnitudes.may_meet(p, &ws.f, tol) {
+            let at_start = relative_residual(p, lambda, ws);
+            if at_start <= tol {
+                return Ok(Solution {
+                    iterations: 0,
+                    residual: at_start,
+                });
+            }
+            res = Some(at_start);
+        }
+    }
     for it in 1..=MAX_ITERATIONS {
         ws.prev.copy_from(lambda);
         // The laws' last evaluation is at this λ: its loads and magnitudes give the step.
