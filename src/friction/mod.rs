@@ -67,7 +67,7 @@ impl LoadLaw {
     }
 
     /// h(y). The planar laws inline (the callers run this for every term of every residual, and
-    /// inlined the bounds checks on `y` fold into theirs), the spatial ones in [`Self::value_spatial`].
+    /// inlined the bounds checks on `y` fold into theirs), the spatial ones in `value_spatial`.
     #[inline]
     pub fn value(&self, y: &[f64]) -> f64 {
         match *self {
@@ -110,7 +110,7 @@ impl LoadLaw {
     /// zero load, the |N| branch at the tie. Each law writes its `load_dim` entries itself (no
     /// zero fill first: this runs a dozen times a sample). The journal's inline (as in
     /// [`Self::value`]; inlining the guide's too measured slower), the others in
-    /// [`Self::gradient_spatial`].
+    /// `gradient_spatial`.
     #[inline]
     pub fn gradient(&self, y: &[f64], g: &mut [f64]) {
         match *self {

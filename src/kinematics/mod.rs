@@ -109,7 +109,7 @@ pub struct Kinematics {
     angle_rows: Vec<bool>,
     angular_velocities: Vec<bool>,
     /// Whether the last [`Self::solve_position`] converged within tolerance of a singular
-    /// position (see [`Self::singular_within_tolerance`]): such a sample is refused.
+    /// position (see `singular_within_tolerance`): such a sample is refused.
     pub singular: bool,
     /// Scratch of [`Self::singular_within_tolerance`]: φ at the solution, φ on either side.
     phi_at: DVector<f64>,
