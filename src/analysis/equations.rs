@@ -180,15 +180,7 @@ impl Equations {
             let term = f.law.is_some() && s != 0.0;
             if let (true, Some(Some(g))) = (term, fixed.get(j)) {
                 // The geometry kept from the first sample: only the direction's signs are new.
-                if used == terms.len() {
-                    terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
-                        joint: j,
-                        geometry: FrictionGeometry::default(),
-                        law,
-                        constant: f.constant,
-                    }));
-                    holds_fixed.push(false);
-                }
+                term_slot(terms, spare_terms, holds_fixed, used, (j, law, f.constant));
                 let t = &mut terms[used];
                 if !(holds_fixed[used] && t.joint == j) {
                     (t.joint, t.law, t.constant) = (j, law, f.constant);
@@ -205,15 +197,7 @@ impl Equations {
             }
             // A moving joint's geometry goes straight into its term; the others' into `unit`.
             let geometry = if term {
-                if used == terms.len() {
-                    terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
-                        joint: j,
-                        geometry: FrictionGeometry::default(),
-                        law,
-                        constant: f.constant,
-                    }));
-                    holds_fixed.push(false);
-                }
+                term_slot(terms, spare_terms, holds_fixed, used, (j, law, f.constant));
                 holds_fixed[used] = false;
                 let t = &mut terms[used];
                 used += 1;
@@ -302,5 +286,26 @@ impl RestScales {
             (omega, speed + omega * model.length_scale())
         });
         ZERO_SPEED * pick(exact)
+    }
+}
+
+/// Makes room for the sample's term number `used` (one past the last one kept, at most): a spare
+/// term from an earlier sample, with its storage, or a new one of `(joint, law, constant)`; its
+/// `holds_fixed` entry starts false.
+fn term_slot(
+    terms: &mut Vec<FrictionTerm>,
+    spare_terms: &mut Vec<FrictionTerm>,
+    holds_fixed: &mut Vec<bool>,
+    used: usize,
+    (joint, law, constant): (usize, friction::LoadLaw, f64),
+) {
+    if used == terms.len() {
+        terms.push(spare_terms.pop().unwrap_or_else(|| FrictionTerm {
+            joint,
+            geometry: FrictionGeometry::default(),
+            law,
+            constant,
+        }));
+        holds_fixed.push(false);
     }
 }
