@@ -352,8 +352,14 @@ impl<'a> Pin<'a> {
     /// [`Row::jacobian_into`] writes them one row at a time, advancing `at`.
     #[inline(always)]
     pub fn jacobian_into(&self, out: &mut [f64], at: &mut usize) {
-        let c = 1.0;
         let (dj, di) = (self.bj.dpoint_dphi(self.sj), self.bi.dpoint_dphi(self.si));
+        self.jacobian_from(dj, di, out, at);
+    }
+
+    /// The entries of [`Self::jacobian_into`] from ∂(r + A s)/∂φ of body j's and body i's point.
+    #[inline(always)]
+    fn jacobian_from(&self, dj: Vector2<f64>, di: Vector2<f64>, out: &mut [f64], at: &mut usize) {
+        let c = 1.0;
         for e in [Vector2::x(), Vector2::y()] {
             let mut put = |b: BodyRef, dr: Vector2<f64>, dphi: f64| {
                 if b.is_some() {
@@ -377,18 +383,7 @@ impl<'a> Pin<'a> {
         x += 1.0 * d[0];
         y += 1.0 * d[1];
         phi[..2].copy_from_slice(&[x, y]);
-        let c = 1.0;
-        let (dj, di) = (perp(asj), perp(asi));
-        for e in [Vector2::x(), Vector2::y()] {
-            let mut put = |b: BodyRef, dr: Vector2<f64>, dphi: f64| {
-                if b.is_some() {
-                    out[*at..*at + 3].copy_from_slice(&[dr.x, dr.y, dphi]);
-                    *at += 3;
-                }
-            };
-            put(self.j, e * c, c * e.dot(&dj));
-            put(self.i, -e * c, -c * e.dot(&di));
-        }
+        self.jacobian_from(perp(asj), perp(asi), out, at);
     }
 
     /// φ̇_q q̇ of the x and y rows, as [`Row::bias_into`] gives them one at a time.
