@@ -164,17 +164,21 @@ fn solve_equilibrated<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<f6
 mod tests {
     use super::*;
 
-    /// The small solve gives nalgebra's LU solution bit for bit (it replaces it in the warm
-    /// start's predicted equations), with and without pivoting, and refuses a singular matrix.
-    #[test]
-    fn small_solve_matches_nalgebra_bit_for_bit() {
-        let mut seed = 7u64;
-        let mut next = || {
+    /// Reproducible numbers in [−0.5, 0.5) (a linear congruential generator from `seed`).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        }
+    }
+
+    /// The small solve gives nalgebra's LU solution bit for bit (it replaces it in the warm
+    /// start's predicted equations), with and without pivoting, and refuses a singular matrix.
+    #[test]
+    fn small_solve_matches_nalgebra_bit_for_bit() {
+        let mut next = uniform(7);
         for m in 1..=SMALL_SOLVE_MAX {
             for trial in 0..20 {
                 // Diagonally dominant (no pivoting) on even trials, arbitrary on odd ones.
@@ -209,13 +213,7 @@ mod tests {
     /// (the same scaling and pivoting), whatever the scales of the rows and columns.
     #[test]
     fn equilibrated_small_solve_gives_the_dense_pivot_ratio() {
-        let mut seed = 11u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = uniform(11);
         for m in 1..=SMALL_SOLVE_MAX {
             for trial in 0..20 {
                 let a = nalgebra::DMatrix::from_fn(m, m, |i, j| {
