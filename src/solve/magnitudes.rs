@@ -22,6 +22,35 @@ use super::{Evaluated, Problem, MAX_LOAD};
 use crate::linalg::{solve_small_equilibrated, Factorization, Lu, SMALL_SOLVE_MAX};
 use nalgebra::{DMatrix, DVector};
 
+/// B = L W for the terms of `p` from W (n × t column-major) into `coupling`: term k's load row r
+/// at row `first_row[k] + r`, t entries each (the buffers keep their storage).
+pub(super) fn couplings(
+    p: &Problem,
+    w: &[f64],
+    coupling: &mut Vec<f64>,
+    first_row: &mut Vec<usize>,
+) {
+    let (n, t) = (p.b.len(), p.terms.len());
+    first_row.clear();
+    let rows: usize = p.terms.iter().map(|t| t.law.load_dim()).sum();
+    coupling.clear();
+    coupling.resize(rows * t, 0.0);
+    let w = &w[..n * t];
+    let mut row = 0;
+    for term in &p.terms {
+        first_row.push(row);
+        for l in term.geometry.load.iter().take(term.law.load_dim()) {
+            let b = &mut coupling[row * t..(row + 1) * t];
+            for &(c, v) in l {
+                for (j, bj) in b.iter_mut().enumerate() {
+                    *bj += v * w[j * n + c];
+                }
+            }
+            row += 1;
+        }
+    }
+}
+
 /// λ₀, the coupling B and Newton's state on the magnitudes (sized once per number of terms).
 #[derive(Debug, Clone, Default)]
 pub struct Magnitudes {
@@ -72,24 +101,7 @@ impl Magnitudes {
                 jlu.solve_transpose(&mut self.lambda0);
             }
         }
-        self.first_row.clear();
-        let rows: usize = p.terms.iter().map(|t| t.law.load_dim()).sum();
-        self.coupling.clear();
-        self.coupling.resize(rows * t, 0.0);
-        let w = &w.as_slice()[..n * t];
-        let mut row = 0;
-        for term in &p.terms {
-            self.first_row.push(row);
-            for l in term.geometry.load.iter().take(term.law.load_dim()) {
-                let b = &mut self.coupling[row * t..(row + 1) * t];
-                for &(c, v) in l {
-                    for (j, bj) in b.iter_mut().enumerate() {
-                        *bj += v * w[j * n + c];
-                    }
-                }
-                row += 1;
-            }
-        }
+        couplings(p, w.as_slice(), &mut self.coupling, &mut self.first_row);
     }
 
     /// The magnitudes to start from: `start` (one per term), or none (the frictionless λ₀).

@@ -252,6 +252,9 @@ pub struct Workspace {
     uniqueness_w: Vec<f64>,
     /// One column of it.
     uniqueness_y: DVector<f64>,
+    /// The couplings B = L W formed from it, and each term's first row in them.
+    uniqueness_b: Vec<f64>,
+    uniqueness_rows: Vec<usize>,
 }
 
 impl Workspace {
@@ -273,6 +276,8 @@ impl Workspace {
             magnitudes_ready: false,
             uniqueness_w: Vec::new(),
             uniqueness_y: DVector::zeros(n),
+            uniqueness_b: Vec::new(),
+            uniqueness_rows: Vec::new(),
         }
     }
 }

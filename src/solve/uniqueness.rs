@@ -35,7 +35,7 @@
 //! fixed point W = φ_q⁻ᵀD is computed here (t solves).
 //! Beyond 24 terms (`low_rank::MAX_TERMS`, the full-matrix path) the test is not made.
 
-use super::{low_rank, Problem, Workspace, MAX_LOAD};
+use super::{low_rank, magnitudes, Problem, Workspace, MAX_LOAD};
 use crate::friction::LoadLaw;
 use crate::linalg::Factorization;
 use nalgebra::DVector;
@@ -93,66 +93,53 @@ fn orientation_in(
     // when it was at this λ (Newton's convergence test), else computed here.
     let evaluated = super::evaluated_at(&ws.evaluated, &ws.evaluated_lambda, lambda, t);
     let n = p.b.len();
-    if prepared && ws.magnitudes_ready && ws.magnitudes.coupling().1.len() == t {
-        // Newton's magnitude form left the couplings B = L W: row k of G W is ∇hₖᵀ Bₖ.
-        let (coupling, first_row) = ws.magnitudes.coupling();
-        for (k, term) in p.terms.iter().enumerate() {
-            let dim = term.law.load_dim();
-            // The residual's loads read in place (no copy) when they are of this λ.
-            let (load, h) = match evaluated {
-                Some(e) => (&e[k].load, e[k].h),
-                None => {
-                    let h = term.load_and_value(k, lambda.as_slice(), None, &mut y);
-                    (&y, h)
-                }
-            };
-            if h <= 0.0 {
-                continue;
-            }
-            term.law.gradient(&load[..dim], &mut grad);
-            let row = &mut gw[k * t..(k + 1) * t];
-            for (r, &g) in grad[..dim].iter().enumerate() {
-                // (A guide's gradient has a zero component.)
-                if g == 0.0 {
-                    continue;
-                }
-                let b = &coupling[(first_row[k] + r) * t..][..t];
-                for (x, bj) in row.iter_mut().zip(b) {
-                    *x += g * bj;
-                }
-            }
-        }
-    } else {
-        // W = φ_q⁻ᵀD (column-major, n × t): the paper's method (unless it factorised a small
-        // dense system in full) left it in the low-rank form (`Workspace::prepare`); otherwise it
-        // is computed here (t solves with φ_q) into the workspace's buffer.
-        let w: &[f64] = if prepared && ws.use_low_rank && ws.low_rank.w().shape() == (n, t) {
-            ws.low_rank.w().as_slice()
+    // The couplings B = L W: row k of G W is ∇hₖᵀ Bₖ. Newton's magnitude form left them; otherwise
+    // they are formed here from W = φ_q⁻ᵀD (column-major, n × t), which the paper's method left
+    // in the low-rank form (unless it factorised a small dense system in full,
+    // `Workspace::prepare`) or which is computed here (t solves with φ_q).
+    let (coupling, first_row): (&[f64], &[usize]) =
+        if prepared && ws.magnitudes_ready && ws.magnitudes.coupling().1.len() == t {
+            ws.magnitudes.coupling()
         } else {
-            if ws.uniqueness_y.len() != n {
-                ws.uniqueness_y = DVector::zeros(n);
-            }
-            let w = &mut ws.uniqueness_w;
-            w.clear();
-            low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, |_, col| {
-                w.extend_from_slice(col.as_slice())
-            });
-            &ws.uniqueness_w
+            let w: &[f64] = if prepared && ws.use_low_rank && ws.low_rank.w().shape() == (n, t) {
+                ws.low_rank.w().as_slice()
+            } else {
+                if ws.uniqueness_y.len() != n {
+                    ws.uniqueness_y = DVector::zeros(n);
+                }
+                let w = &mut ws.uniqueness_w;
+                w.clear();
+                low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, |_, col| {
+                    w.extend_from_slice(col.as_slice())
+                });
+                &ws.uniqueness_w
+            };
+            magnitudes::couplings(p, w, &mut ws.uniqueness_b, &mut ws.uniqueness_rows);
+            (&ws.uniqueness_b, &ws.uniqueness_rows)
         };
-        let evaluated = super::evaluated_at(&ws.evaluated, &ws.evaluated_lambda, lambda, t);
-        for (k, term) in p.terms.iter().enumerate() {
-            let dim = term.law.load_dim();
-            let h = term.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
-            if h <= 0.0 {
+    for (k, term) in p.terms.iter().enumerate() {
+        let dim = term.law.load_dim();
+        // The residual's loads read in place (no copy) when they are of this λ.
+        let (load, h) = match evaluated {
+            Some(e) => (&e[k].load, e[k].h),
+            None => {
+                let h = term.load_and_value(k, lambda.as_slice(), None, &mut y);
+                (&y, h)
+            }
+        };
+        if h <= 0.0 {
+            continue;
+        }
+        term.law.gradient(&load[..dim], &mut grad);
+        let row = &mut gw[k * t..(k + 1) * t];
+        for (r, &g) in grad[..dim].iter().enumerate() {
+            // (A guide's gradient has a zero component.)
+            if g == 0.0 {
                 continue;
             }
-            term.law.gradient(&y[..dim], &mut grad);
-            for (row, gr) in term.geometry.load.iter().zip(&grad[..dim]) {
-                for &(c, l) in row {
-                    for j in 0..t {
-                        gw[k * t + j] += gr * l * w[j * n + c];
-                    }
-                }
+            let b = &coupling[(first_row[k] + r) * t..][..t];
+            for (x, bj) in row.iter_mut().zip(b) {
+                *x += g * bj;
             }
         }
     }
