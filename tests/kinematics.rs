@@ -160,10 +160,10 @@ fn chord_steps_reach_the_newton_solution() {
 }
 
 /// The prediction that starts each sample's position solve ([`Kinematics::predict`]): on the
-/// planar slider-crank at 5° steps, from the third sample on (fifth order, with two samples of
-/// history) it lands within 2e-8 of the solution (scale-free; 6e-9 observed), over a thousand
-/// times closer than the second-order prediction without history (3e-5), so that two chord
-/// steps close the loop.
+/// planar slider-crank at 5° steps, from the third sample on (fifth order with two samples of
+/// history, eighth from the fourth sample: see the next test) it lands within 2e-8 of the
+/// solution (scale-free; 6e-9 observed at fifth order), over a thousand times closer than the
+/// second-order prediction without history (3e-5).
 #[test]
 fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
     let speed = 150.0;
