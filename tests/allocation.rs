@@ -105,3 +105,35 @@ fn samples_after_a_failed_friction_solve_are_solved() {
     let solved_after_failure = report.steps.windows(2).any(|w| w[1].index > w[0].index + 1);
     assert!(solved_after_failure, "samples after a failure are solved");
 }
+
+/// The sparse path (faer's LU, above 40 coordinates) allocates nothing per sample either: the
+/// generated ten-cylinder engine, friction in every joint (63 coordinates).
+#[test]
+fn sparse_engine_samples_allocate_nothing() {
+    let scene = tribo::bench::generate::inline_engine(10, 0.1)
+        .scene()
+        .unwrap();
+    let opts = Options::default();
+    let mut analysis = Analysis::new(&scene);
+    let mut r = SampleResult::empty();
+    let (mut checked, mut allocating) = (0, Vec::new());
+    MEASURING.with(|m| m.set(true));
+    for k in 0..scene.schedule.samples.len() {
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        analysis.sample_into(k, &opts, &mut r).unwrap();
+        let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let quiet = r.flags.is_empty() && r.friction_range.iter().all(Option::is_none);
+        if k >= 2 && quiet {
+            checked += 1;
+            if count > 0 {
+                allocating.push((k, count));
+            }
+        }
+    }
+    MEASURING.with(|m| m.set(false));
+    assert!(checked > 20, "most samples are checked: {checked}");
+    assert!(
+        allocating.is_empty(),
+        "samples that allocate (sample, allocations): {allocating:?}"
+    );
+}

@@ -3,7 +3,7 @@
 
 use super::generate::inline_engine;
 use super::paper::{with_friction, FrictionCase};
-use super::timing::time_analysis;
+use super::timing::{alternate, median, time_alternating, timed_run};
 use crate::analysis::{Analysis, Options};
 use crate::error::Result;
 use crate::model::Mechanism;
@@ -54,10 +54,21 @@ pub fn measure(
         scenario,
         ModelChoice::Auto,
     )?;
-    let t = time_analysis(&scene, &opts, min_seconds)?;
+    // The repeated measurement and the report's own clock, in alternation: `solve_seconds` of
+    // whole `Analysis::run`s (which build the report rows between the samples) a sample.
+    let mut iterations = 0;
+    let mut repeated = || {
+        let (seconds, n) = timed_run(&scene, &opts, false)?;
+        iterations = n;
+        Ok(seconds)
+    };
+    let samples = scene.schedule.samples.len().max(1) as f64;
+    let mut reported = || Ok(Analysis::new(&scene).run(&opts)?.summary.solve_seconds / samples);
+    let times = alternate(&mut [&mut repeated, &mut reported], min_seconds)?;
+    let (per_sample, report_per_sample) = (median(&times[0]), median(&times[1]));
     out.push(target(
         "newton iterations per sample, slider-crank, mu 0.3, relative 1e-10",
-        t.total_iterations as f64 / t.samples as f64,
+        iterations as f64 / samples,
         1.5,
         "iterations",
     ));
@@ -81,32 +92,27 @@ pub fn measure(
     ));
     out.push(target(
         "per-sample solve, slider-crank with friction, kinematics included",
-        t.seconds_per_sample * 1e6,
+        per_sample * 1e6,
         2.0,
         "µs",
     ));
-    let small = time_analysis(
-        &inline_engine(engine_sizes.0, 0.1).scene()?,
-        &opts,
-        min_seconds,
-    )?;
-    let large = time_analysis(
-        &inline_engine(engine_sizes.1, 0.1).scene()?,
-        &opts,
-        min_seconds,
-    )?;
+    // The two engines in alternation, so that the ratio is not skewed by when each was timed.
+    let (small, large) = (
+        inline_engine(engine_sizes.0, 0.1).scene()?,
+        inline_engine(engine_sizes.1, 0.1).scene()?,
+    );
+    let engines = time_alternating(&[&small, &large], &opts, min_seconds)?;
     out.push(target(
         &format!(
             "inline engine t(N = {}) / t(N = {}) per sample",
             engine_sizes.1, engine_sizes.0
         ),
-        large.seconds_per_sample / small.seconds_per_sample,
+        engines[1].seconds_per_sample / engines[0].seconds_per_sample,
         120.0,
         "ratio",
     ));
     // The report's own clock against the repeated measurement (a ratio near 1 within noise).
-    let report = Analysis::new(&scene).run(&opts)?;
-    let ratio = report.summary.solve_seconds / (t.seconds_per_sample * t.samples as f64);
+    let ratio = report_per_sample / per_sample;
     out.push(Target {
         name: "summary.solve_seconds / median measured time".into(),
         measured: ratio,
