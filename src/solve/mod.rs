@@ -255,6 +255,9 @@ pub struct Workspace {
     /// The couplings B = L W formed from it, and each term's first row in them.
     uniqueness_b: Vec<f64>,
     uniqueness_rows: Vec<usize>,
+    /// The positive vector of the last spectral bound [`uniqueness`] made: the next sample's
+    /// start (its loads' directions change little, so one step from it usually holds).
+    uniqueness_x: Vec<f64>,
 }
 
 impl Workspace {
@@ -278,6 +281,7 @@ impl Workspace {
             uniqueness_y: DVector::zeros(n),
             uniqueness_b: Vec::new(),
             uniqueness_rows: Vec::new(),
+            uniqueness_x: Vec::new(),
         }
     }
 }

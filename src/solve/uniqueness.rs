@@ -28,7 +28,8 @@
 //!   reads "may not be unique" there rather than a count.
 //!
 //! Cost: t loads and gradients (t the number of friction terms), one t × t product and a bound on
-//! the spectral radius of |GW| (a few t × t products with a vector); only when that bound is not
+//! the spectral radius of |GW| (t × t products with a vector, usually one: the power steps start
+//! from the last sample's vector); only when that bound is not
 //! below 1 (below it every tested determinant is positive), t + 2 t × t determinants (Gaussian
 //! elimination, one buffer). After Newton GW = ∇h B is formed from the couplings B = L W of its
 //! magnitude form (`solve::magnitudes`); after the paper's method from the W it prepared; after the
@@ -146,9 +147,9 @@ fn orientation_in(
     // With ρ(|GW|) < 1 (the spectral radius of the entrywise absolute value), I − S·GW is regular
     // for every diagonal S of entries in [−1, 1] (ρ(S·GW) ≤ ρ(|GW|)), which joins each tested
     // matrix to I: every determinant is positive. The bound on ρ(|GW|) is Collatz–Wielandt's,
-    // max (|GW|x)ₖ/xₖ for x > 0, with x from a few power steps (x = 1 first: the ∞-norm). The
+    // max (|GW|x)ₖ/xₖ for x > 0, with x from a few power steps (from the last sample's x). The
     // common case, moderate friction, stops here.
-    if spectral_radius_below_one(t, gw) {
+    if spectral_radius_below_one(t, gw, &mut ws.uniqueness_x) {
         return Some([1.0, 1.0]);
     }
     // det(I − S·GW) for S = I (here), −I (every load reversed) and I with one −1 (one reversed).
@@ -178,18 +179,24 @@ const SMALL: usize = 8;
 const FEW: usize = 4;
 
 /// Whether a bound shows the spectral radius of |m| (entrywise, t × t row-major) below 1:
-/// Collatz–Wielandt's ρ(|m|) ≤ maxₖ (|m|x)ₖ/xₖ for x > 0, with x = 1 (the ∞-norm) and then up
-/// to seven power steps from it. The test maxₖ (|m|x)ₖ/xₖ < 1 is made as (|m|x)ₖ < xₖ for every
-/// k, without the divisions.
-fn spectral_radius_below_one(t: usize, m: &[f64]) -> bool {
-    let (mut xs, mut ys) = ([1.0; SMALL], [0.0; SMALL]);
-    let (mut xh, mut yh) = (Vec::new(), Vec::new());
-    let (x, y): (&mut [f64], &mut [f64]) = if t <= SMALL {
-        (&mut xs[..t], &mut ys[..t])
+/// Collatz–Wielandt's ρ(|m|) ≤ maxₖ (|m|x)ₖ/xₖ for x > 0, with x = `x` (the last call's, the
+/// last sample's friction terms: its loads' directions change little from one sample to the
+/// next, so that one step usually holds where x = 1, the ∞-norm, takes two or three), or 1 when
+/// its length is not t, and then up to seven power steps from it; `x` is left at the last vector
+/// tried. The test maxₖ (|m|x)ₖ/xₖ < 1 is made as (|m|x)ₖ < xₖ for every k, without the
+/// divisions. Any x > 0 gives a bound: the start changes how soon it holds, not what it proves.
+fn spectral_radius_below_one(t: usize, m: &[f64], x: &mut Vec<f64>) -> bool {
+    if x.len() != t {
+        x.clear();
+        x.resize(t, 1.0);
+    }
+    let mut ys = [0.0; SMALL];
+    let mut yh = Vec::new();
+    let y: &mut [f64] = if t <= SMALL {
+        &mut ys[..t]
     } else {
-        xh.resize(t, 1.0);
         yh.resize(t, 0.0);
-        (&mut xh, &mut yh)
+        &mut yh
     };
     for _ in 0..8 {
         let (mut below, mut top) = (true, 0.0f64);
@@ -323,20 +330,42 @@ mod tests {
 
     #[test]
     fn spectral_test_sees_past_a_norm_above_one() {
+        let below = |t, m: &[f64]| spectral_radius_below_one(t, m, &mut Vec::new());
         // |m| = [[0.3, 2.5], [0.1, 0.3]] has ρ = 0.3 + √0.25 = 0.8, its ∞-norm 2.8 and 1-norm 2.8:
         // the power steps find a bound below 1. With the off-diagonal product 1 and a zero
         // diagonal, ρ = 1 exactly: never below.
-        assert!(spectral_radius_below_one(2, &[0.3, -2.5, 0.1, 0.3]));
-        assert!(!spectral_radius_below_one(2, &[0.0, 2.5, -0.4, 0.0]));
+        assert!(below(2, &[0.3, -2.5, 0.1, 0.3]));
+        assert!(!below(2, &[0.0, 2.5, -0.4, 0.0]));
         // The slider-crank's shape: one large row, the others small (ρ ≈ 0.1).
         let m = [
             0.0, -7e-4, 7.2e-3, -7e-4, 0.0, -8e-5, 7.2e-3, -8e-5, 0.0, 1.05, 7e-3, 1.05, 0.0,
             2.4e-3, -7.1e-3, 2.4e-3,
         ];
-        assert!(spectral_radius_below_one(4, &m));
+        assert!(below(4, &m));
         // ρ(|m|) ≥ 1 whatever the signs: a diagonal entry of magnitude 1.
-        assert!(!spectral_radius_below_one(2, &[-1.0, 0.0, 0.0, 0.2]));
-        assert!(spectral_radius_below_one(3, &[0.0; 9]));
+        assert!(!below(2, &[-1.0, 0.0, 0.0, 0.2]));
+        assert!(below(3, &[0.0; 9]));
+    }
+
+    #[test]
+    fn spectral_test_starts_from_the_last_vector() {
+        // The ∞-norm (x = 1) is 2.8: the first call takes power steps, and leaves the x that held.
+        let m = [0.3, -2.5, 0.1, 0.3];
+        let mut x = Vec::new();
+        assert!(spectral_radius_below_one(2, &m, &mut x));
+        assert!(x.len() == 2 && x != [1.0, 1.0] && x.iter().all(|&e| e > 0.0));
+        // From it the next call holds at once (x unchanged); a stale x still gives the verdict.
+        let kept = x.clone();
+        assert!(spectral_radius_below_one(2, &m, &mut x));
+        assert_eq!(x, kept);
+        assert!(!spectral_radius_below_one(
+            2,
+            &[0.0, 2.5, -0.4, 0.0],
+            &mut x
+        ));
+        // A vector of another length is not used: x = 1 again, here of three entries.
+        assert!(spectral_radius_below_one(3, &[0.0; 9], &mut x));
+        assert_eq!(x, [1.0; 3]);
     }
 
     #[test]
