@@ -60,10 +60,12 @@ pub fn orientation(
     if t == 0 || t > low_rank::MAX_TERMS {
         return None;
     }
-    // G W, t × t row-major, row k = ∇hₖᵀ Lₖ W, zero to start with; on the stack for the usual few
-    // terms, in the smallest of two sizes that holds it (the zero fill is a share of the cost).
+    // G W, row k = ∇hₖᵀ Lₖ W, zero to start with; on the stack for the usual few terms, in the
+    // smallest of two sizes that holds it (the zero fill is a share of the cost). Up to FEW terms
+    // it is padded to FEW × FEW with zeros, so that the spectral bound runs at a size known when
+    // compiling (a zero row or column changes neither |GW|x on the others nor the verdict).
     if t <= FEW {
-        orientation_in(p, lambda, prepared, jlu, ws, &mut [0.0; FEW * FEW][..t * t])
+        orientation_in(p, lambda, prepared, jlu, ws, &mut [0.0; FEW * FEW], FEW)
     } else if t <= SMALL {
         orientation_in(
             p,
@@ -72,14 +74,15 @@ pub fn orientation(
             jlu,
             ws,
             &mut [0.0; SMALL * SMALL][..t * t],
+            t,
         )
     } else {
-        orientation_in(p, lambda, prepared, jlu, ws, &mut vec![0.0; t * t])
+        orientation_in(p, lambda, prepared, jlu, ws, &mut vec![0.0; t * t], t)
     }
 }
 
-/// [`orientation`] for t = `p.terms.len()` within the low-rank form, with `gw` (t × t, zero)
-/// to form G W in.
+/// [`orientation`] for t = `p.terms.len()` within the low-rank form, with `gw` (`size` × `size`
+/// row-major, size ≥ t, zero) to form G W in: its first t rows and columns.
 fn orientation_in(
     p: &Problem,
     lambda: &DVector<f64>,
@@ -87,6 +90,7 @@ fn orientation_in(
     jlu: &mut Factorization,
     ws: &mut Workspace,
     gw: &mut [f64],
+    size: usize,
 ) -> Option<[f64; 2]> {
     let t = p.terms.len();
     let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
@@ -132,16 +136,13 @@ fn orientation_in(
             continue;
         }
         term.law.gradient(&load[..dim], &mut grad);
-        let row = &mut gw[k * t..(k + 1) * t];
-        for (r, &g) in grad[..dim].iter().enumerate() {
-            // (A guide's gradient has a zero component.)
-            if g == 0.0 {
-                continue;
-            }
-            let b = &coupling[(first_row[k] + r) * t..][..t];
-            for (x, bj) in row.iter_mut().zip(b) {
-                *x += g * bj;
-            }
+        let row = &mut gw[k * size..][..t];
+        let rows = &coupling[first_row[k] * t..][..dim * t];
+        // The usual size as a constant: the compiler unrolls the rows.
+        if t == FEW {
+            add_gradient_rows(FEW, row, &grad[..dim], rows);
+        } else {
+            add_gradient_rows(t, row, &grad[..dim], rows);
         }
     }
     // With ρ(|GW|) < 1 (the spectral radius of the entrywise absolute value), I − S·GW is regular
@@ -149,7 +150,7 @@ fn orientation_in(
     // matrix to I: every determinant is positive. The bound on ρ(|GW|) is Collatz–Wielandt's,
     // max (|GW|x)ₖ/xₖ for x > 0, with x from a few power steps (from the last sample's x). The
     // common case, moderate friction, stops here.
-    if spectral_radius_below_one(t, gw, &mut ws.uniqueness_x) {
+    if spectral_radius_below_one(size, gw, &mut ws.uniqueness_x) {
         return Some([1.0, 1.0]);
     }
     // det(I − S·GW) for S = I (here), −I (every load reversed) and I with one −1 (one reversed).
@@ -157,7 +158,7 @@ fn orientation_in(
     let mut det = |flip: &dyn Fn(usize) -> f64| {
         for k in 0..t {
             for j in 0..t {
-                buf[k * t + j] = f64::from(u8::from(k == j)) - flip(k) * gw[k * t + j];
+                buf[k * t + j] = f64::from(u8::from(k == j)) - flip(k) * gw[k * size + j];
             }
         }
         determinant(t, &mut buf)
@@ -170,6 +171,20 @@ fn orientation_in(
         }
     }
     Some([here, reversed])
+}
+
+/// `row` (t entries) += Σᵣ gᵣ Bᵣ over the rows Bᵣ of `rows` (t entries each), one per entry of
+/// `grad`: a row of G W.
+#[inline(always)]
+fn add_gradient_rows(t: usize, row: &mut [f64], grad: &[f64], rows: &[f64]) {
+    for (&g, b) in grad.iter().zip(rows.chunks_exact(t)) {
+        // (A guide's gradient has a zero component.)
+        if g != 0.0 {
+            for (x, bj) in row.iter_mut().zip(b) {
+                *x += g * bj;
+            }
+        }
+    }
 }
 
 /// Terms up to which the scratch of [`orientation`] is on the stack.
@@ -190,6 +205,17 @@ fn spectral_radius_below_one(t: usize, m: &[f64], x: &mut Vec<f64>) -> bool {
         x.clear();
         x.resize(t, 1.0);
     }
+    // The usual size as a constant: the compiler unrolls the products.
+    if t == FEW {
+        power_steps(FEW, m, x)
+    } else {
+        power_steps(t, m, x)
+    }
+}
+
+/// The power steps of [`spectral_radius_below_one`] from `x` (t entries, positive).
+#[inline(always)]
+fn power_steps(t: usize, m: &[f64], x: &mut [f64]) -> bool {
     let mut ys = [0.0; SMALL];
     let mut yh = Vec::new();
     let y: &mut [f64] = if t <= SMALL {
