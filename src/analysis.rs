@@ -83,12 +83,11 @@ pub struct SampleResult {
 struct Scratch {
     /// The equations' buffers between samples.
     equations: Equations,
-    /// The state before the sample, restored when it fails.
+    /// The state before the sample, restored when it fails (its configuration also when the
+    /// position prediction's correction fails).
     saved: (DVector<f64>, DVector<f64>, DVector<f64>),
     /// Drive positions the assembly starts from.
     from: Vec<f64>,
-    /// The configuration before the position prediction, restored when its correction fails.
-    start: DVector<f64>,
     /// The multipliers (μ when the constraints are redundant).
     lambda: DVector<f64>,
     /// The frictionless multipliers.
@@ -196,7 +195,6 @@ impl<'s> Analysis<'s> {
                     DVector::zeros(model.nv()),
                 ),
                 from: Vec::new(),
-                start: DVector::zeros(model.nq()),
                 lambda: DVector::zeros(model.nv()),
                 pure: DVector::zeros(model.nv()),
                 range: (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
@@ -259,7 +257,7 @@ impl<'s> Analysis<'s> {
             // move the prediction is poor and a converged Newton proves nothing about the branch.
             if self.span(&samples[last].position, &samples[k].position) <= 1.0 {
                 let dt = samples[k].time - samples[last].time;
-                self.scratch.start.copy_from(&self.kin.q);
+                // (`sample_into` saved the configuration to come back to.)
                 let moved = self.kin.predict(model, dt);
                 self.set_targets(k);
                 match self.kin.solve_position(model, &self.targets) {
@@ -267,7 +265,11 @@ impl<'s> Analysis<'s> {
                         self.scratch.from = from;
                         return Ok(());
                     }
-                    _ => self.kin.q.copy_from(&self.scratch.start),
+                    _ => self
+                        .kin
+                        .q
+                        .as_mut_slice()
+                        .copy_from_slice(self.scratch.saved.0.as_slice()),
                 }
             }
             // The continuation's steps are not samples: the next prediction starts afresh.
@@ -628,7 +630,8 @@ impl<'s> Analysis<'s> {
         if self.kin.lu.pivot_ratio() < NEAR_SINGULAR {
             flags.push("near_singular_position".to_string());
         }
-        if !lambda.as_slice().iter().all(|v| v.is_finite()) {
+        // (Without stopping at the first: the test of every entry takes no branches.)
+        if !lambda.iter().fold(true, |finite, v| finite & v.is_finite()) {
             return Err(Error::NoSolution {
                 sample: k,
                 message: format!("{}: the solution is not finite", self.describe(k)),
@@ -641,8 +644,13 @@ impl<'s> Analysis<'s> {
         if friction.len() != nj {
             friction.resize(nj, 0.0);
         }
-        for (j, f) in self.scene.friction.iter().enumerate() {
-            friction[j] = signs[j] * f.constant - f.damping * out.relative_velocity[j];
+        for (((fj, f), s), rate) in friction
+            .iter_mut()
+            .zip(&self.scene.friction)
+            .zip(signs)
+            .zip(&out.relative_velocity)
+        {
+            *fj = s * f.constant - f.damping * rate;
         }
         // hₖ at the solution: the solve's last residual evaluation when it was at this λ.
         let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
@@ -657,7 +665,6 @@ impl<'s> Analysis<'s> {
         // Newton's next warm start (the other methods start from the frictionless solution): the
         // loads, and the couplings when the solve took the magnitude form; recorded before the
         // friction ranges below solve other problems in the workspace.
-        let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
         let columns = self.solver.directions().zip(self.solver.couplings()).map(
             |(w, (coupling, first_row))| warm_start::Columns {
                 w,
