@@ -232,9 +232,20 @@ impl<'s> Analysis<'s> {
 
     fn set_targets(&mut self, k: usize) {
         let s = &self.scene.schedule.samples[k];
-        self.targets.position.clone_from(&s.position);
-        self.targets.velocity.clone_from(&s.velocity);
-        self.targets.acceleration.clone_from(&s.acceleration);
+        let t = &mut self.targets;
+        for (to, from) in [
+            (&mut t.position, &s.position),
+            (&mut t.velocity, &s.velocity),
+            (&mut t.acceleration, &s.acceleration),
+        ] {
+            // Over the storage when the length is the same (every sample but the first):
+            // `clone_from` truncates and extends.
+            if to.len() == from.len() {
+                to.copy_from_slice(from);
+            } else {
+                to.clone_from(from);
+            }
+        }
     }
 
     /// Moves the configuration to sample `k`: assembly from the URDF configuration for the first
@@ -630,8 +641,7 @@ impl<'s> Analysis<'s> {
         if self.kin.lu.pivot_ratio() < NEAR_SINGULAR {
             flags.push("near_singular_position".to_string());
         }
-        // (Without stopping at the first: the test of every entry takes no branches.)
-        if !lambda.iter().fold(true, |finite, v| finite & v.is_finite()) {
+        if !lambda.as_slice().iter().all(|v| v.is_finite()) {
             return Err(Error::NoSolution {
                 sample: k,
                 message: format!("{}: the solution is not finite", self.describe(k)),

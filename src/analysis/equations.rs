@@ -136,6 +136,8 @@ impl Equations {
             coordinates,
             friction_in_b,
         } = self;
+        // Over the slice: nalgebra's indexing costs several times as much.
+        let b = b.as_mut_slice();
         *friction_in_b = false;
         resting.clear();
         // (A failed sample loses its terms: then none holds a fixed geometry.)
@@ -228,7 +230,10 @@ impl Equations {
                 });
             }
         }
-        spare_terms.extend(terms.drain(used..));
+        // (Asked first: a drain of nothing still costs its setup and its drop.)
+        if terms.len() > used {
+            spare_terms.extend(terms.drain(used..));
+        }
         holds_fixed.truncate(used);
     }
 }
