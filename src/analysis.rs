@@ -98,8 +98,6 @@ struct Scratch {
     range_start: Vec<f64>,
 }
 
-/// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
-/// `clone_from` allocates anew).
 /// `terms` ← `from` followed by `rest` with its friction on `side` (±1), over the storage `terms`
 /// already holds (the geometry's vectors are overwritten in place, not reallocated).
 fn copy_terms(
@@ -123,6 +121,21 @@ fn copy_terms(
     }
 }
 
+/// `efforts` ← the drive efforts −λ[row] of `model`'s drivers at multipliers `lambda`, over the
+/// storage when it has their number (a `clear` and `extend` cost more for the usual one or two).
+fn drive_efforts(model: &dyn Model, lambda: &[f64], efforts: &mut Vec<f64>) {
+    let drivers = model.drivers();
+    if efforts.len() != drivers.len() {
+        efforts.clear();
+        efforts.resize(drivers.len(), 0.0);
+    }
+    for (e, d) in efforts.iter_mut().zip(drivers) {
+        *e = -lambda[d.row];
+    }
+}
+
+/// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
+/// `clone_from` allocates anew).
 fn zeros(v: &mut DVector<f64>, n: usize) {
     if v.len() == n {
         // Over the slice: nalgebra's `fill` walks the matrix by strides, several times slower.
@@ -763,7 +776,6 @@ impl<'s> Analysis<'s> {
             }
             self.scratch.range = (terms, b, l);
         }
-        out.frictionless_efforts.clear();
         let pure = &self.scratch.pure;
         match &self.kin.reduction {
             None => {
@@ -771,14 +783,12 @@ impl<'s> Analysis<'s> {
                     out.lambda = DVector::zeros(lambda.len());
                 }
                 out.lambda.as_mut_slice().copy_from_slice(lambda.as_slice());
-                out.frictionless_efforts
-                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+                drive_efforts(model, pure.as_slice(), &mut out.frictionless_efforts);
             }
             Some(red) => {
                 out.lambda = red.expand(&lambda);
                 let pure = red.expand(pure);
-                out.frictionless_efforts
-                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+                drive_efforts(model, pure.as_slice(), &mut out.frictionless_efforts);
             }
         }
         out.iterations = solution.iterations;
