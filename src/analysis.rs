@@ -83,12 +83,11 @@ pub struct SampleResult {
 struct Scratch {
     /// The equations' buffers between samples.
     equations: Equations,
-    /// The state before the sample, restored when it fails.
+    /// The state before the sample, restored when it fails (its configuration also when the
+    /// position prediction's correction fails).
     saved: (DVector<f64>, DVector<f64>, DVector<f64>),
     /// Drive positions the assembly starts from.
     from: Vec<f64>,
-    /// The configuration before the position prediction, restored when its correction fails.
-    start: DVector<f64>,
     /// The multipliers (μ when the constraints are redundant).
     lambda: DVector<f64>,
     /// The frictionless multipliers.
@@ -99,8 +98,6 @@ struct Scratch {
     range_start: Vec<f64>,
 }
 
-/// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
-/// `clone_from` allocates anew).
 /// `terms` ← `from` followed by `rest` with its friction on `side` (±1), over the storage `terms`
 /// already holds (the geometry's vectors are overwritten in place, not reallocated).
 fn copy_terms(
@@ -124,6 +121,21 @@ fn copy_terms(
     }
 }
 
+/// `efforts` ← the drive efforts −λ[row] of `model`'s drivers at multipliers `lambda`, over the
+/// storage when it has their number (a `clear` and `extend` cost more for the usual one or two).
+fn drive_efforts(model: &dyn Model, lambda: &[f64], efforts: &mut Vec<f64>) {
+    let drivers = model.drivers();
+    if efforts.len() != drivers.len() {
+        efforts.clear();
+        efforts.resize(drivers.len(), 0.0);
+    }
+    for (e, d) in efforts.iter_mut().zip(drivers) {
+        *e = -lambda[d.row];
+    }
+}
+
+/// Sets `v` to `n` zeros, reusing its storage when it already has that length (nalgebra's
+/// `clone_from` allocates anew).
 fn zeros(v: &mut DVector<f64>, n: usize) {
     if v.len() == n {
         // Over the slice: nalgebra's `fill` walks the matrix by strides, several times slower.
@@ -196,7 +208,6 @@ impl<'s> Analysis<'s> {
                     DVector::zeros(model.nv()),
                 ),
                 from: Vec::new(),
-                start: DVector::zeros(model.nq()),
                 lambda: DVector::zeros(model.nv()),
                 pure: DVector::zeros(model.nv()),
                 range: (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
@@ -234,9 +245,20 @@ impl<'s> Analysis<'s> {
 
     fn set_targets(&mut self, k: usize) {
         let s = &self.scene.schedule.samples[k];
-        self.targets.position.clone_from(&s.position);
-        self.targets.velocity.clone_from(&s.velocity);
-        self.targets.acceleration.clone_from(&s.acceleration);
+        let t = &mut self.targets;
+        for (to, from) in [
+            (&mut t.position, &s.position),
+            (&mut t.velocity, &s.velocity),
+            (&mut t.acceleration, &s.acceleration),
+        ] {
+            // Over the storage when the length is the same (every sample but the first):
+            // `clone_from` truncates and extends.
+            if to.len() == from.len() {
+                to.copy_from_slice(from);
+            } else {
+                to.clone_from(from);
+            }
+        }
     }
 
     /// Moves the configuration to sample `k`: assembly from the URDF configuration for the first
@@ -259,7 +281,7 @@ impl<'s> Analysis<'s> {
             // move the prediction is poor and a converged Newton proves nothing about the branch.
             if self.span(&samples[last].position, &samples[k].position) <= 1.0 {
                 let dt = samples[k].time - samples[last].time;
-                self.scratch.start.copy_from(&self.kin.q);
+                // (`sample_into` saved the configuration to come back to.)
                 let moved = self.kin.predict(model, dt);
                 self.set_targets(k);
                 match self.kin.solve_position(model, &self.targets) {
@@ -267,7 +289,11 @@ impl<'s> Analysis<'s> {
                         self.scratch.from = from;
                         return Ok(());
                     }
-                    _ => self.kin.q.copy_from(&self.scratch.start),
+                    _ => self
+                        .kin
+                        .q
+                        .as_mut_slice()
+                        .copy_from_slice(self.scratch.saved.0.as_slice()),
                 }
             }
             // The continuation's steps are not samples: the next prediction starts afresh.
@@ -641,8 +667,13 @@ impl<'s> Analysis<'s> {
         if friction.len() != nj {
             friction.resize(nj, 0.0);
         }
-        for (j, f) in self.scene.friction.iter().enumerate() {
-            friction[j] = signs[j] * f.constant - f.damping * out.relative_velocity[j];
+        for (((fj, f), s), rate) in friction
+            .iter_mut()
+            .zip(&self.scene.friction)
+            .zip(signs)
+            .zip(&out.relative_velocity)
+        {
+            *fj = s * f.constant - f.damping * rate;
         }
         // hₖ at the solution: the solve's last residual evaluation when it was at this λ.
         let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
@@ -657,7 +688,6 @@ impl<'s> Analysis<'s> {
         // Newton's next warm start (the other methods start from the frictionless solution): the
         // loads, and the couplings when the solve took the magnitude form; recorded before the
         // friction ranges below solve other problems in the workspace.
-        let evaluated = self.solver.evaluated_at(&lambda, problem.terms.len());
         let columns = self.solver.directions().zip(self.solver.couplings()).map(
             |(w, (coupling, first_row))| warm_start::Columns {
                 w,
@@ -746,7 +776,6 @@ impl<'s> Analysis<'s> {
             }
             self.scratch.range = (terms, b, l);
         }
-        out.frictionless_efforts.clear();
         let pure = &self.scratch.pure;
         match &self.kin.reduction {
             None => {
@@ -754,14 +783,12 @@ impl<'s> Analysis<'s> {
                     out.lambda = DVector::zeros(lambda.len());
                 }
                 out.lambda.as_mut_slice().copy_from_slice(lambda.as_slice());
-                out.frictionless_efforts
-                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+                drive_efforts(model, pure.as_slice(), &mut out.frictionless_efforts);
             }
             Some(red) => {
                 out.lambda = red.expand(&lambda);
                 let pure = red.expand(pure);
-                out.frictionless_efforts
-                    .extend(model.drivers().iter().map(|d| -pure[d.row]));
+                drive_efforts(model, pure.as_slice(), &mut out.frictionless_efforts);
             }
         }
         out.iterations = solution.iterations;

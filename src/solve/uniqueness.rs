@@ -28,7 +28,8 @@
 //!   reads "may not be unique" there rather than a count.
 //!
 //! Cost: t loads and gradients (t the number of friction terms), one t × t product and a bound on
-//! the spectral radius of |GW| (a few t × t products with a vector); only when that bound is not
+//! the spectral radius of |GW| (t × t products with a vector, usually one: the power steps start
+//! from the last sample's vector); only when that bound is not
 //! below 1 (below it every tested determinant is positive), t + 2 t × t determinants (Gaussian
 //! elimination, one buffer). After Newton GW = ∇h B is formed from the couplings B = L W of its
 //! magnitude form (`solve::magnitudes`); after the paper's method from the W it prepared; after the
@@ -59,10 +60,12 @@ pub fn orientation(
     if t == 0 || t > low_rank::MAX_TERMS {
         return None;
     }
-    // G W, t × t row-major, row k = ∇hₖᵀ Lₖ W, zero to start with; on the stack for the usual few
-    // terms, in the smallest of two sizes that holds it (the zero fill is a share of the cost).
+    // G W, row k = ∇hₖᵀ Lₖ W, zero to start with; on the stack for the usual few terms, in the
+    // smallest of two sizes that holds it (the zero fill is a share of the cost). Up to FEW terms
+    // it is padded to FEW × FEW with zeros, so that the spectral bound runs at a size known when
+    // compiling (a zero row or column changes neither |GW|x on the others nor the verdict).
     if t <= FEW {
-        orientation_in(p, lambda, prepared, jlu, ws, &mut [0.0; FEW * FEW][..t * t])
+        orientation_in(p, lambda, prepared, jlu, ws, &mut [0.0; FEW * FEW], FEW)
     } else if t <= SMALL {
         orientation_in(
             p,
@@ -71,14 +74,15 @@ pub fn orientation(
             jlu,
             ws,
             &mut [0.0; SMALL * SMALL][..t * t],
+            t,
         )
     } else {
-        orientation_in(p, lambda, prepared, jlu, ws, &mut vec![0.0; t * t])
+        orientation_in(p, lambda, prepared, jlu, ws, &mut vec![0.0; t * t], t)
     }
 }
 
-/// [`orientation`] for t = `p.terms.len()` within the low-rank form, with `gw` (t × t, zero)
-/// to form G W in.
+/// [`orientation`] for t = `p.terms.len()` within the low-rank form, with `gw` (`size` × `size`
+/// row-major, size ≥ t, zero) to form G W in: its first t rows and columns.
 fn orientation_in(
     p: &Problem,
     lambda: &DVector<f64>,
@@ -86,6 +90,7 @@ fn orientation_in(
     jlu: &mut Factorization,
     ws: &mut Workspace,
     gw: &mut [f64],
+    size: usize,
 ) -> Option<[f64; 2]> {
     let t = p.terms.len();
     let (mut y, mut grad) = ([0.0; MAX_LOAD], [0.0; MAX_LOAD]);
@@ -131,24 +136,21 @@ fn orientation_in(
             continue;
         }
         term.law.gradient(&load[..dim], &mut grad);
-        let row = &mut gw[k * t..(k + 1) * t];
-        for (r, &g) in grad[..dim].iter().enumerate() {
-            // (A guide's gradient has a zero component.)
-            if g == 0.0 {
-                continue;
-            }
-            let b = &coupling[(first_row[k] + r) * t..][..t];
-            for (x, bj) in row.iter_mut().zip(b) {
-                *x += g * bj;
-            }
+        let row = &mut gw[k * size..][..t];
+        let rows = &coupling[first_row[k] * t..][..dim * t];
+        // The usual size as a constant: the compiler unrolls the rows.
+        if t == FEW {
+            add_gradient_rows(FEW, row, &grad[..dim], rows);
+        } else {
+            add_gradient_rows(t, row, &grad[..dim], rows);
         }
     }
     // With ρ(|GW|) < 1 (the spectral radius of the entrywise absolute value), I − S·GW is regular
     // for every diagonal S of entries in [−1, 1] (ρ(S·GW) ≤ ρ(|GW|)), which joins each tested
     // matrix to I: every determinant is positive. The bound on ρ(|GW|) is Collatz–Wielandt's,
-    // max (|GW|x)ₖ/xₖ for x > 0, with x from a few power steps (x = 1 first: the ∞-norm). The
+    // max (|GW|x)ₖ/xₖ for x > 0, with x from a few power steps (from the last sample's x). The
     // common case, moderate friction, stops here.
-    if spectral_radius_below_one(t, gw) {
+    if spectral_radius_below_one(size, gw, &mut ws.uniqueness_x) {
         return Some([1.0, 1.0]);
     }
     // det(I − S·GW) for S = I (here), −I (every load reversed) and I with one −1 (one reversed).
@@ -156,7 +158,7 @@ fn orientation_in(
     let mut det = |flip: &dyn Fn(usize) -> f64| {
         for k in 0..t {
             for j in 0..t {
-                buf[k * t + j] = f64::from(u8::from(k == j)) - flip(k) * gw[k * t + j];
+                buf[k * t + j] = f64::from(u8::from(k == j)) - flip(k) * gw[k * size + j];
             }
         }
         determinant(t, &mut buf)
@@ -171,6 +173,20 @@ fn orientation_in(
     Some([here, reversed])
 }
 
+/// `row` (t entries) += Σᵣ gᵣ Bᵣ over the rows Bᵣ of `rows` (t entries each), one per entry of
+/// `grad`: a row of G W.
+#[inline(always)]
+fn add_gradient_rows(t: usize, row: &mut [f64], grad: &[f64], rows: &[f64]) {
+    for (&g, b) in grad.iter().zip(rows.chunks_exact(t)) {
+        // (A guide's gradient has a zero component.)
+        if g != 0.0 {
+            for (x, bj) in row.iter_mut().zip(b) {
+                *x += g * bj;
+            }
+        }
+    }
+}
+
 /// Terms up to which the scratch of [`orientation`] is on the stack.
 const SMALL: usize = 8;
 
@@ -178,18 +194,35 @@ const SMALL: usize = 8;
 const FEW: usize = 4;
 
 /// Whether a bound shows the spectral radius of |m| (entrywise, t × t row-major) below 1:
-/// Collatz–Wielandt's ρ(|m|) ≤ maxₖ (|m|x)ₖ/xₖ for x > 0, with x = 1 (the ∞-norm) and then up
-/// to seven power steps from it. The test maxₖ (|m|x)ₖ/xₖ < 1 is made as (|m|x)ₖ < xₖ for every
-/// k, without the divisions.
-fn spectral_radius_below_one(t: usize, m: &[f64]) -> bool {
-    let (mut xs, mut ys) = ([1.0; SMALL], [0.0; SMALL]);
-    let (mut xh, mut yh) = (Vec::new(), Vec::new());
-    let (x, y): (&mut [f64], &mut [f64]) = if t <= SMALL {
-        (&mut xs[..t], &mut ys[..t])
+/// Collatz–Wielandt's ρ(|m|) ≤ maxₖ (|m|x)ₖ/xₖ for x > 0, with x = `x` (the last call's, the
+/// last sample's friction terms: its loads' directions change little from one sample to the
+/// next, so that one step usually holds where x = 1, the ∞-norm, takes two or three), or 1 when
+/// its length is not t, and then up to seven power steps from it; `x` is left at the last vector
+/// tried. The test maxₖ (|m|x)ₖ/xₖ < 1 is made as (|m|x)ₖ < xₖ for every k, without the
+/// divisions. Any x > 0 gives a bound: the start changes how soon it holds, not what it proves.
+fn spectral_radius_below_one(t: usize, m: &[f64], x: &mut Vec<f64>) -> bool {
+    if x.len() != t {
+        x.clear();
+        x.resize(t, 1.0);
+    }
+    // The usual size as a constant: the compiler unrolls the products.
+    if t == FEW {
+        power_steps(FEW, m, x)
     } else {
-        xh.resize(t, 1.0);
+        power_steps(t, m, x)
+    }
+}
+
+/// The power steps of [`spectral_radius_below_one`] from `x` (t entries, positive).
+#[inline(always)]
+fn power_steps(t: usize, m: &[f64], x: &mut [f64]) -> bool {
+    let mut ys = [0.0; SMALL];
+    let mut yh = Vec::new();
+    let y: &mut [f64] = if t <= SMALL {
+        &mut ys[..t]
+    } else {
         yh.resize(t, 0.0);
-        (&mut xh, &mut yh)
+        &mut yh
     };
     for _ in 0..8 {
         let (mut below, mut top) = (true, 0.0f64);
@@ -323,20 +356,42 @@ mod tests {
 
     #[test]
     fn spectral_test_sees_past_a_norm_above_one() {
+        let below = |t, m: &[f64]| spectral_radius_below_one(t, m, &mut Vec::new());
         // |m| = [[0.3, 2.5], [0.1, 0.3]] has ρ = 0.3 + √0.25 = 0.8, its ∞-norm 2.8 and 1-norm 2.8:
         // the power steps find a bound below 1. With the off-diagonal product 1 and a zero
         // diagonal, ρ = 1 exactly: never below.
-        assert!(spectral_radius_below_one(2, &[0.3, -2.5, 0.1, 0.3]));
-        assert!(!spectral_radius_below_one(2, &[0.0, 2.5, -0.4, 0.0]));
+        assert!(below(2, &[0.3, -2.5, 0.1, 0.3]));
+        assert!(!below(2, &[0.0, 2.5, -0.4, 0.0]));
         // The slider-crank's shape: one large row, the others small (ρ ≈ 0.1).
         let m = [
             0.0, -7e-4, 7.2e-3, -7e-4, 0.0, -8e-5, 7.2e-3, -8e-5, 0.0, 1.05, 7e-3, 1.05, 0.0,
             2.4e-3, -7.1e-3, 2.4e-3,
         ];
-        assert!(spectral_radius_below_one(4, &m));
+        assert!(below(4, &m));
         // ρ(|m|) ≥ 1 whatever the signs: a diagonal entry of magnitude 1.
-        assert!(!spectral_radius_below_one(2, &[-1.0, 0.0, 0.0, 0.2]));
-        assert!(spectral_radius_below_one(3, &[0.0; 9]));
+        assert!(!below(2, &[-1.0, 0.0, 0.0, 0.2]));
+        assert!(below(3, &[0.0; 9]));
+    }
+
+    #[test]
+    fn spectral_test_starts_from_the_last_vector() {
+        // The ∞-norm (x = 1) is 2.8: the first call takes power steps, and leaves the x that held.
+        let m = [0.3, -2.5, 0.1, 0.3];
+        let mut x = Vec::new();
+        assert!(spectral_radius_below_one(2, &m, &mut x));
+        assert!(x.len() == 2 && x != [1.0, 1.0] && x.iter().all(|&e| e > 0.0));
+        // From it the next call holds at once (x unchanged); a stale x still gives the verdict.
+        let kept = x.clone();
+        assert!(spectral_radius_below_one(2, &m, &mut x));
+        assert_eq!(x, kept);
+        assert!(!spectral_radius_below_one(
+            2,
+            &[0.0, 2.5, -0.4, 0.0],
+            &mut x
+        ));
+        // A vector of another length is not used: x = 1 again, here of three entries.
+        assert!(spectral_radius_below_one(3, &[0.0; 9], &mut x));
+        assert_eq!(x, [1.0; 3]);
     }
 
     #[test]
