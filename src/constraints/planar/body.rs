@@ -64,7 +64,9 @@ impl BodyState {
     }
 
     /// Sets the state to body `b`'s at (q, q̇), recomputing A(φ) only when φ changed (bit for
-    /// bit): the kinematics evaluate φ, φ_q and the bias at the same position in turn.
+    /// bit): the kinematics evaluate φ, φ_q and the bias at the same position in turn. (Inline:
+    /// as a call it cost more than its copies.)
+    #[inline(always)]
     pub fn update(&mut self, b: usize, q: &[f64], qd: &[f64]) {
         self.update_pose(b, q);
         self.rd = Vector2::new(qd[3 * b], qd[3 * b + 1]);
@@ -73,7 +75,7 @@ impl BodyState {
 
     /// [`Self::update`] of the pose alone, leaving the velocities as they were: φ and φ_q do not
     /// read them, and the position solve evaluates those alone, several times a sample.
-    #[inline]
+    #[inline(always)]
     pub fn update_pose(&mut self, b: usize, q: &[f64]) {
         let phi = q[3 * b + 2];
         if phi.to_bits() != self.phi.to_bits() {

@@ -162,9 +162,33 @@ impl Row {
         }
     }
 
-    /// Writes c × the row's φ_q entries at `out[*at..]`, advancing `at`.
-    #[inline]
+    /// Writes c × the row's φ_q entries at `out[*at..]`, advancing `at`. Inlined into the
+    /// evaluation's loop over the rows (a sum of rows, rare, goes through a call): as a call, the
+    /// saving and restoring of registers cost as much as a projection's or an angle's entries.
+    #[inline(always)]
     pub fn jacobian_into(&self, states: &[BodyState], c: f64, out: &mut [f64], at: &mut usize) {
+        match self {
+            Row::Sum(terms) => Self::sum_jacobian_into(terms, states, c, out, at),
+            _ => self.term_jacobian_into(states, c, out, at),
+        }
+    }
+
+    #[inline(never)]
+    fn sum_jacobian_into(
+        terms: &[(f64, Row)],
+        states: &[BodyState],
+        c: f64,
+        out: &mut [f64],
+        at: &mut usize,
+    ) {
+        for (k, row) in terms {
+            row.jacobian_into(states, c * k, out, at);
+        }
+    }
+
+    /// The φ_q entries of a row that is not a sum (none for a sum).
+    #[inline(always)]
+    fn term_jacobian_into(&self, states: &[BodyState], c: f64, out: &mut [f64], at: &mut usize) {
         let mut put = |b: BodyRef, dr: Vector2<f64>, dphi: f64| {
             if b.is_some() {
                 out[*at..*at + 3].copy_from_slice(&[dr.x, dr.y, dphi]);
@@ -195,18 +219,29 @@ impl Row {
                 put(j, Vector2::zeros(), c * sigma);
                 put(i, Vector2::zeros(), -c * sigma);
             }
-            Row::Constant(_) => {}
-            Row::Sum(ref terms) => {
-                for (k, row) in terms {
-                    row.jacobian_into(states, c * k, out, at);
-                }
-            }
+            Row::Constant(_) | Row::Sum(_) => {}
         }
     }
 
-    /// Adds c × the row's φ̇_q q̇ to `acc`.
-    #[inline]
+    /// Adds c × the row's φ̇_q q̇ to `acc`, inlined as [`Self::jacobian_into`] is.
+    #[inline(always)]
     pub fn bias_into(&self, states: &[BodyState], c: f64, acc: &mut f64) {
+        match self {
+            Row::Sum(terms) => Self::sum_bias_into(terms, states, c, acc),
+            _ => self.term_bias_into(states, c, acc),
+        }
+    }
+
+    #[inline(never)]
+    fn sum_bias_into(terms: &[(f64, Row)], states: &[BodyState], c: f64, acc: &mut f64) {
+        for (k, row) in terms {
+            row.bias_into(states, c * k, acc);
+        }
+    }
+
+    /// φ̇_q q̇ of a row that is not a sum, times c, added to `acc` (nothing for a sum).
+    #[inline(always)]
+    fn term_bias_into(&self, states: &[BodyState], c: f64, acc: &mut f64) {
         match *self {
             Row::Coincident { axis, i, si, j, sj } => {
                 let (bi, bj) = (state(states, i), state(states, j));
@@ -225,12 +260,7 @@ impl Row {
                 let wdd_bias = -wv * (bi.omega * bi.omega);
                 *acc += c * (wdd_bias.dot(&d) + 2.0 * wd.dot(&dd) + wv.dot(&dd_bias));
             }
-            Row::Angle { .. } | Row::Constant(_) => {}
-            Row::Sum(ref terms) => {
-                for (k, row) in terms {
-                    row.bias_into(states, c * k, acc);
-                }
-            }
+            Row::Angle { .. } | Row::Constant(_) | Row::Sum(_) => {}
         }
     }
 }
