@@ -99,6 +99,8 @@ pub struct Kinematics {
     /// The step ratios, the weights of the eighth-order prediction and those of its difference
     /// from the fifth-order one ([`hermite_weights`]), for `predict_octic`.
     octic: ([f64; 2], [f64; 9], [f64; 9]),
+    /// Scratch of `predict_octic`: each coordinate's difference of the two orders' moves.
+    octic_apart: Vec<f64>,
     /// `lu` holds the factorisation of φ_q at the last position solved, for the chord steps that
     /// start the next [`Self::solve_position`].
     lu_at_solution: bool,
@@ -208,6 +210,7 @@ impl Kinematics {
             vdot_before2: DVector::zeros(nv),
             dt_before2: 0.0,
             octic: ([0.0; 2], [0.0; 9], [0.0; 9]),
+            octic_apart: vec![0.0; nv],
             lu_at_solution: false,
             chord: true,
             angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
@@ -737,51 +740,34 @@ impl Kinematics {
             self.octic = ([r1, r2], octic, apart);
         }
         let (w, apart_w) = (&self.octic.1, &self.octic.2);
-        let (dt2, l) = (dt * dt, self.length_scale);
+        let l = self.length_scale;
+        let n = self.dq.len();
+        let history = OcticHistory {
+            q: &self.q.as_slice()[..n],
+            v: &self.v.as_slice()[..n],
+            a: &self.vdot.as_slice()[..n],
+            qb: &self.q_before.as_slice()[..n],
+            vb: &self.v_before.as_slice()[..n],
+            ab: &self.vdot_before.as_slice()[..n],
+            qb2: &self.q_before2.as_slice()[..n],
+            vb2: &self.v_before2.as_slice()[..n],
+            ab2: &self.vdot_before2.as_slice()[..n],
+        };
+        let (dq, offs) = (self.dq.as_mut_slice(), &mut self.octic_apart[..n]);
+        octic_moves(w, apart_w, dt, &history, dq, offs);
+        // The largest scaled |dq| and difference. (By comparisons: the maxima start at 0 and take
+        // only what compares greater, so that a NaN leaves them as `f64::max` would, at half its
+        // instructions.)
         let (mut norm, mut apart) = (0.0f64, 0.0f64);
-        let coordinates = self
-            .q
-            .as_slice()
-            .iter()
-            .zip(self.v.as_slice())
-            .zip(self.vdot.as_slice())
-            .zip(self.q_before.as_slice())
-            .zip(self.v_before.as_slice())
-            .zip(self.vdot_before.as_slice())
-            .zip(self.q_before2.as_slice())
-            .zip(self.v_before2.as_slice())
-            .zip(self.vdot_before2.as_slice())
-            .zip(self.dq.as_mut_slice())
-            .zip(&self.angular_velocities);
-        for ((((((((((&q, &v), &a), &qb), &vb), &ab), &qb2), &vb2), &ab2), dq), &angular) in
-            coordinates
-        {
-            // The moves as combinations of the nine values: the weights of the positions sum
-            // to 1 (to 0 for the difference of the two orders), so q itself drops out.
-            let (d1, d2) = (qb - q, qb2 - q);
-            let (v, vb, vb2) = (dt * v, dt * vb, dt * vb2);
-            let (a, ab, ab2) = (dt2 * a, dt2 * ab, dt2 * ab2);
-            let moved = w[1] * d1
-                + w[2] * d2
-                + w[3] * v
-                + w[4] * vb
-                + w[5] * vb2
-                + w[6] * a
-                + w[7] * ab
-                + w[8] * ab2;
-            let off = apart_w[1] * d1
-                + apart_w[2] * d2
-                + apart_w[3] * v
-                + apart_w[4] * vb
-                + apart_w[5] * vb2
-                + apart_w[6] * a
-                + apart_w[7] * ab
-                + apart_w[8] * ab2;
-            let d = moved / dt;
-            *dq = d;
+        for ((d, off), &angular) in dq.iter().zip(offs.iter()).zip(&self.angular_velocities) {
             let unit = if angular { 1.0 } else { l };
-            norm = norm.max(d.abs() / unit);
-            apart = apart.max(off.abs() / unit);
+            let (d, off) = (d.abs() / unit, off.abs() / unit);
+            if d > norm {
+                norm = d;
+            }
+            if off > apart {
+                apart = off;
+            }
         }
         // Where the two orders disagree (a sharp turn of the path, near a change point) the
         // higher one is no safer: the fifth order, whose steps stay on the branch, is taken.
@@ -827,6 +813,66 @@ impl Kinematics {
                     v.abs() / self.length_scale
                 })
             })
+    }
+}
+
+/// The values `predict_octic` combines, coordinate by coordinate: this sample's position,
+/// velocities and accelerations, and those of the two samples before.
+struct OcticHistory<'a> {
+    q: &'a [f64],
+    v: &'a [f64],
+    a: &'a [f64],
+    qb: &'a [f64],
+    vb: &'a [f64],
+    ab: &'a [f64],
+    qb2: &'a [f64],
+    vb2: &'a [f64],
+    ab2: &'a [f64],
+}
+
+/// `predict_octic`'s rates dq = (Σ wᵢ yᵢ)/dt and the differences of the two orders' moves
+/// Σ (apart)ᵢ yᵢ, coordinate by coordinate. A loop of its own, over buffers it alone writes and
+/// with no reduction in it, which the compiler runs two coordinates at a time (the same
+/// operations on each, so the same values): with the maxima in the loop it ran one coordinate
+/// at a time, at about twice the instructions.
+#[inline(never)]
+fn octic_moves(
+    w: &[f64; 9],
+    apart_w: &[f64; 9],
+    dt: f64,
+    h: &OcticHistory,
+    dq: &mut [f64],
+    offs: &mut [f64],
+) {
+    let n = dq.len();
+    let dt2 = dt * dt;
+    let (q, v, a) = (&h.q[..n], &h.v[..n], &h.a[..n]);
+    let (qb, vb, ab) = (&h.qb[..n], &h.vb[..n], &h.ab[..n]);
+    let (qb2, vb2, ab2) = (&h.qb2[..n], &h.vb2[..n], &h.ab2[..n]);
+    let offs = &mut offs[..n];
+    for i in 0..n {
+        // The moves as combinations of the nine values: the weights of the positions sum to 1
+        // (to 0 for the difference of the two orders), so q itself drops out.
+        let (d1, d2) = (qb[i] - q[i], qb2[i] - q[i]);
+        let (v, vb, vb2) = (dt * v[i], dt * vb[i], dt * vb2[i]);
+        let (a, ab, ab2) = (dt2 * a[i], dt2 * ab[i], dt2 * ab2[i]);
+        let moved = w[1] * d1
+            + w[2] * d2
+            + w[3] * v
+            + w[4] * vb
+            + w[5] * vb2
+            + w[6] * a
+            + w[7] * ab
+            + w[8] * ab2;
+        offs[i] = apart_w[1] * d1
+            + apart_w[2] * d2
+            + apart_w[3] * v
+            + apart_w[4] * vb
+            + apart_w[5] * vb2
+            + apart_w[6] * a
+            + apart_w[7] * ab
+            + apart_w[8] * ab2;
+        dq[i] = moved / dt;
     }
 }
 
