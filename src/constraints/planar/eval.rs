@@ -348,7 +348,14 @@ impl Model for PlanarModel {
     }
 
     fn eval_parts(&self, q: &[f64], v: &[f64], parts: EvalParts, out: &mut ConstraintEval) {
-        let mut states = std::mem::take(&mut out.bodies);
+        // The parts apart, the body states among them (rather than taken out of `out` and put
+        // back, which cost a tenth of a bias evaluation).
+        let ConstraintEval {
+            phi,
+            jac,
+            bias,
+            bodies: states,
+        } = out;
         if states.len() == self.bodies.len() {
             // The velocities only where the bias is asked for (the others do not read them).
             for (b, st) in states.iter_mut().enumerate() {
@@ -362,54 +369,54 @@ impl Model for PlanarModel {
             states.clear();
             states.extend((0..self.bodies.len()).map(|b| BodyState::of(Some(b), q, v)));
         }
+        let states: &[BodyState] = states;
         let by_plan = RowBlock::rows(&self.plan) == self.rows.len();
         let rows = &self.rows;
         if parts.phi && parts.jacobian {
             // Together, in one walk of the rows: a pin's two rows share their products.
-            self.jacobian_pattern(&mut out.jac);
-            let mut both = (out.phi.as_mut_slice(), out.jac.val.as_mut_slice(), 0);
+            self.jacobian_pattern(jac);
+            let mut both = (phi.as_mut_slice(), jac.val.as_mut_slice(), 0);
             self.visit_rows(
                 by_plan,
-                &states,
+                states,
                 &mut both,
                 |(phi, val, at), r, pin| pin.values_and_jacobian_into(&mut phi[r..], val, at),
                 |(phi, val, at), r| {
-                    phi[r] = Self::row_value(&rows[r], &states);
-                    rows[r].jacobian_into(&states, 1.0, val, at);
+                    phi[r] = Self::row_value(&rows[r], states);
+                    rows[r].jacobian_into(states, 1.0, val, at);
                 },
             );
-            assert_eq!(both.2, out.jac.val.len(), "the rows' pattern");
+            assert_eq!(both.2, jac.val.len(), "the rows' pattern");
         } else if parts.phi {
             self.visit_rows(
                 by_plan,
-                &states,
-                out.phi.as_mut_slice(),
+                states,
+                phi.as_mut_slice(),
                 |phi, r, pin| phi[r..r + 2].copy_from_slice(&pin.values()),
-                |phi, r| phi[r] = Self::row_value(&rows[r], &states),
+                |phi, r| phi[r] = Self::row_value(&rows[r], states),
             );
         }
         if parts.jacobian && !parts.phi {
-            self.jacobian_pattern(&mut out.jac);
-            let mut val = (out.jac.val.as_mut_slice(), 0);
+            self.jacobian_pattern(jac);
+            let mut val = (jac.val.as_mut_slice(), 0);
             self.visit_rows(
                 by_plan,
-                &states,
+                states,
                 &mut val,
                 |(val, at), _, pin| pin.jacobian_into(val, at),
-                |(val, at), r| rows[r].jacobian_into(&states, 1.0, val, at),
+                |(val, at), r| rows[r].jacobian_into(states, 1.0, val, at),
             );
-            assert_eq!(val.1, out.jac.val.len(), "the rows' pattern");
+            assert_eq!(val.1, jac.val.len(), "the rows' pattern");
         }
         if parts.bias {
             self.visit_rows(
                 by_plan,
-                &states,
-                out.bias.as_mut_slice(),
+                states,
+                bias.as_mut_slice(),
                 |bias, r, pin| bias[r..r + 2].copy_from_slice(&pin.biases()),
-                |bias, r| bias[r] = Self::row_bias(&rows[r], &states),
+                |bias, r| bias[r] = Self::row_bias(&rows[r], states),
             );
         }
-        out.bodies = states;
     }
 
     fn integrate(&self, q: &mut [f64], dv: &[f64], scale: f64) {
