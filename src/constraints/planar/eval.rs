@@ -108,15 +108,14 @@ impl PlanarModel {
     /// the same values): a prismatic joint's coordinate otherwise takes a sine and cosine a body.
     #[inline(always)]
     fn coordinate_at(
-        &self,
-        joint: JointId,
+        joint: &PlanarJoint,
         q: &[f64],
         v: &[f64],
         eval: &ConstraintEval,
     ) -> Option<(f64, f64)> {
         // `Coordinate::value`'s arithmetic, over states whose A(φ) comes from `eval` (and inline:
         // the call and the copy of the coordinate cost more than an angle's arithmetic).
-        match *self.joints[joint].coordinate.as_ref()? {
+        match *joint.coordinate.as_ref()? {
             Coordinate::Angle {
                 i,
                 j,
@@ -564,7 +563,7 @@ impl Model for PlanarModel {
         v: &[f64],
         eval: &ConstraintEval,
     ) -> Option<(f64, f64)> {
-        self.coordinate_at(joint, q, v, eval)
+        Self::coordinate_at(&self.joints[joint], q, v, eval)
     }
 
     fn joint_coordinates_at(
@@ -574,8 +573,9 @@ impl Model for PlanarModel {
         eval: &ConstraintEval,
         out: &mut [Option<(f64, f64)>],
     ) {
-        for (joint, c) in out.iter_mut().enumerate() {
-            *c = self.coordinate_at(joint, q, v, eval);
+        // (Over the joints themselves: no look-up of each by its index.)
+        for (joint, c) in self.joints.iter().zip(out.iter_mut()) {
+            *c = Self::coordinate_at(joint, q, v, eval);
         }
     }
 
