@@ -831,10 +831,11 @@ struct OcticHistory<'a> {
 }
 
 /// `predict_octic`'s rates dq = (Σ wᵢ yᵢ)/dt and the differences of the two orders' moves
-/// Σ (apart)ᵢ yᵢ, coordinate by coordinate. A loop of its own, over buffers it alone writes and
-/// with no reduction in it, which the compiler runs two coordinates at a time (the same
-/// operations on each, so the same values): with the maxima in the loop it ran one coordinate
-/// at a time, at about twice the instructions.
+/// Σ (apart)ᵢ yᵢ, coordinate by coordinate. A loop of its own, with no reduction in it and its
+/// outputs `&mut` parameters (so that they overlap no input), which the compiler runs two
+/// coordinates at a time (the same operations on each, so the same values): with the maxima in
+/// the loop it ran one coordinate at a time (callgrind, slider-crank: 1.07k instructions a
+/// prediction then, 1.00k with this loop and the maxima after it by comparisons).
 #[inline(never)]
 fn octic_moves(
     w: &[f64; 9],
