@@ -33,29 +33,35 @@ const HISTORY: usize = 4;
 pub(super) struct LoadHistory {
     /// Sample time of each slot.
     time: [f64; HISTORY],
-    /// Per joint and slot: the load vector and friction magnitude, when the joint had a term or
-    /// was at rest.
-    load: Vec<[Option<Recorded>; HISTORY]>,
+    /// Per slot and joint (slot-major): the load vector and friction magnitude, where the joint
+    /// had a term or was at rest in that sample ([`Self::count`]).
+    load: Vec<[f64; MAX_LOAD]>,
+    /// The friction magnitudes, laid out as `load`.
+    magnitude: Vec<f64>,
+    /// Per joint: the number of the last sample that recorded it and how many consecutive samples
+    /// up to that one did (at most HISTORY), so that the counts need no per-slot flags.
+    run: Vec<(u64, usize)>,
+    /// Samples recorded so far (numbering `run`).
+    samples: u64,
     /// Joints of the mechanism when the couplings are kept, else 0.
     joints: usize,
     /// Per slot: whether it has the couplings.
     coupled: [bool; HISTORY],
-    /// Per joint k, load row r, joint j and slot: Bₖⱼ's row r with dⱼ unsigned (the slots of a
-    /// pair together, for the extrapolation).
+    /// Per slot, joint k, load row r and joint j (slot-major): Bₖⱼ's row r with dⱼ unsigned. A
+    /// row's entries are contiguous in each slot, so that the extrapolation runs along them.
     coupling: Vec<f64>,
     /// The unsigned columns φ_q⁻ᵀdⱼ of the joints recorded in a sample (n each), scratch.
     columns: Vec<f64>,
     /// One column being solved (a joint at rest has none from the solver).
     column: DVector<f64>,
+    /// Scratch of `record`: each term's joint and its velocity sign.
+    term_signs: Vec<(usize, f64)>,
     /// Scratch of the predicted equations ([`Predicted`]), sized once.
     predicted: Predicted,
     /// Slots filled (at most HISTORY); the newest is `newest`.
     len: usize,
     newest: usize,
 }
-
-/// A joint's load vector and friction magnitude in one recorded sample.
-type Recorded = ([f64; MAX_LOAD], f64);
 
 /// Largest number of joints for which [`LoadHistory`] keeps the couplings (their storage grows
 /// with its square).
@@ -83,12 +89,16 @@ impl LoadHistory {
         };
         Self {
             time: [0.0; HISTORY],
-            load: vec![[None; HISTORY]; joints],
+            load: vec![[0.0; MAX_LOAD]; HISTORY * joints],
+            magnitude: vec![0.0; HISTORY * joints],
+            run: vec![(0, 0); joints],
+            samples: 0,
             joints: coupled,
             coupled: [false; HISTORY],
             coupling: vec![0.0; coupled * MAX_LOAD * coupled * HISTORY],
             columns: Vec::new(),
             column: DVector::zeros(0),
+            term_signs: Vec::with_capacity(joints),
             predicted: Predicted::new(joints),
             len: 0,
             newest: 0,
@@ -108,10 +118,26 @@ impl LoadHistory {
         (self.newest + HISTORY - age) % HISTORY
     }
 
-    /// Offset of Bₖⱼ's row r (k = `joint`, j = 0, slot 0) in [`Self::coupling`]; joint j's
-    /// slots are HISTORY entries on.
-    fn at(&self, joint: usize, r: usize) -> usize {
-        (joint * MAX_LOAD + r) * self.joints * HISTORY
+    /// Offset of Bₖⱼ's row r (k = `joint`, j = 0) in `slot` of [`Self::coupling`]; joint j's
+    /// entry is j on.
+    fn at(&self, slot: usize, joint: usize, r: usize) -> usize {
+        (slot * self.joints * MAX_LOAD + joint * MAX_LOAD + r) * self.joints
+    }
+
+    /// Stores a joint's load vector and friction magnitude in `slot` (the newest) and counts it.
+    fn store(&mut self, slot: usize, joint: usize, y: [f64; MAX_LOAD], magnitude: f64) {
+        let at = self.recorded(slot, joint);
+        self.load[at] = y;
+        self.magnitude[at] = magnitude;
+        let (last, run) = &mut self.run[joint];
+        if *last != self.samples {
+            *run = if *last + 1 == self.samples {
+                (*run + 1).min(HISTORY)
+            } else {
+                1
+            };
+            *last = self.samples;
+        }
     }
 
     /// Records the converged loads and magnitudes of this sample's terms and of the joints at rest
@@ -139,19 +165,17 @@ impl LoadHistory {
         self.len = (self.len + 1).min(HISTORY);
         let slot = self.newest;
         self.time[slot] = time;
-        for l in &mut self.load {
-            l[slot] = None;
-        }
+        self.samples += 1;
         let evaluated = evaluated.filter(|e| e.len() == terms.len());
         for (k, t) in terms.iter().enumerate() {
             let mut y = [0.0; MAX_LOAD];
             let h = t.load_and_value(k, lambda.as_slice(), evaluated, &mut y);
-            self.load[t.joint][slot] = Some((y, h + t.constant));
+            self.store(slot, t.joint, y, h + t.constant);
         }
         for t in resting {
             let mut y = [0.0; MAX_LOAD];
             let h = t.load_and_value(0, lambda.as_slice(), None, &mut y);
-            self.load[t.joint][slot] = Some((y, h + t.constant));
+            self.store(slot, t.joint, y, h + t.constant);
         }
         self.coupled[slot] = false;
         let n = lambda.len();
@@ -164,12 +188,16 @@ impl LoadHistory {
             // The solver's couplings, unsigned (its directions have the velocity signs, ±1).
             let (coupling, first_row) = (columns.coupling, columns.first_row);
             let nt = terms.len();
+            self.term_signs.clear();
+            self.term_signs
+                .extend(terms.iter().map(|t| (t.joint, signs[t.joint])));
             for (k, tk) in terms.iter().enumerate() {
                 for r in 0..tk.law.load_dim() {
-                    let at = self.at(tk.joint, r);
+                    let at = self.at(slot, tk.joint, r);
+                    let to = &mut self.coupling[at..][..self.joints];
                     let from = &coupling[(first_row[k] + r) * nt..][..nt];
-                    for (tj, b) in terms.iter().zip(from) {
-                        self.coupling[at + tj.joint * HISTORY + slot] = signs[tj.joint] * b;
+                    for (&(j, s), b) in self.term_signs.iter().zip(from) {
+                        to[j] = s * b;
                     }
                 }
             }
@@ -207,7 +235,7 @@ impl LoadHistory {
         }
         for tk in terms.iter().chain(resting) {
             for (r, row) in tk.geometry.load.iter().enumerate().take(tk.law.load_dim()) {
-                let at = self.at(tk.joint, r);
+                let at = self.at(slot, tk.joint, r);
                 for (tj, col) in terms
                     .iter()
                     .chain(resting)
@@ -217,7 +245,7 @@ impl LoadHistory {
                     for &(c, v) in row {
                         sum += v * col[c];
                     }
-                    self.coupling[at + tj.joint * HISTORY + slot] = sum;
+                    self.coupling[at + tj.joint] = sum;
                 }
             }
         }
@@ -226,9 +254,15 @@ impl LoadHistory {
 
     /// Newest consecutive samples that recorded `joint`'s loads.
     fn count(&self, joint: usize) -> usize {
-        (0..self.len)
-            .take_while(|&age| self.load[joint][self.slot(age)].is_some())
-            .count()
+        match self.run[joint] {
+            (last, run) if last == self.samples => run.min(self.len),
+            _ => 0,
+        }
+    }
+
+    /// Offset of `joint` in `slot` of [`Self::load`] and [`Self::magnitude`].
+    fn recorded(&self, slot: usize, joint: usize) -> usize {
+        slot * self.run.len() + joint
     }
 
     /// Lagrange weights at `time` of the `count` newest samples (a polynomial through them).
@@ -277,9 +311,7 @@ impl LoadHistory {
             let dim = t.law.load_dim();
             let mut y = [0.0; MAX_LOAD];
             for (i, &wi) in w.iter().enumerate().take(count) {
-                let (yi, _) = self.load[t.joint][self.slot(i)]
-                    .as_ref()
-                    .expect("counted above");
+                let yi = &self.load[self.recorded(self.slot(i), t.joint)];
                 for (y, yi) in y[..dim].iter_mut().zip(yi) {
                     *y += wi * yi;
                 }
@@ -307,47 +339,47 @@ impl LoadHistory {
         for (age, s) in slots.iter_mut().enumerate() {
             *s = self.slot(age);
         }
-        // The weights for each number of samples a pair of joints has in common: all of them
-        // (the common case) at once, fewer when first needed.
-        let mut by_count = [[0.0; HISTORY]; HISTORY + 1];
-        let mut known = [false; HISTORY + 1];
-        by_count[len] = weights_at(&self.time, &slots, len, time);
-        known[len] = true;
-        let times = &self.time;
-        let mut weights = |c: usize| -> [f64; HISTORY] {
-            if !known[c] {
-                by_count[c] = weights_at(times, &slots, c, time);
-                known[c] = true;
-            }
-            by_count[c]
-        };
         let nt = terms.len();
+        self.predicted.count.clear();
+        for t in terms {
+            let count = self.count(t.joint);
+            self.predicted.count.push(count);
+        }
+        // The weights of all samples (the common case) once, of fewer where a term has fewer.
+        let full = weights_at(&self.time, &slots, len, time);
+        let times = &self.time;
+        let weights = |c: usize| {
+            if c == len {
+                full
+            } else {
+                weights_at(times, &slots, c, time)
+            }
+        };
+        let nj = self.run.len();
         let p = &mut self.predicted;
         p.magnitude.clear();
         p.magnitude.resize(nt, 0.0);
         p.active.clear();
         p.first.clear();
-        p.count.clear();
         p.coupling.clear();
         p.coupling.resize(nt * MAX_LOAD * nt, 0.0);
         p.base.clear();
         p.base.resize(nt, [0.0; MAX_LOAD]);
         let l0 = lambda0.as_slice();
         for (k, t) in terms.iter().enumerate() {
-            let recorded = &self.load[t.joint];
-            let count = (0..len.min(HISTORY))
-                .take_while(|&age| recorded[slots[age]].is_some())
-                .count();
+            let count = p.count[k];
             p.active.push(count > 0);
-            p.count.push(count);
             if count == 0 {
                 continue;
             }
             // f̂ₖ extrapolated: the first guess.
-            let w = &weights(count);
+            let w = weights(count);
             let mut guess = 0.0;
-            for i in 0..count {
-                guess += w[i] * recorded[slots[i]].map_or(0.0, |(_, f)| f);
+            // (Over all of 0..HISTORY with the count as a condition: unrolled.)
+            for i in 0..HISTORY {
+                if i < count {
+                    guess += w[i] * self.magnitude[slots[i] * nj + t.joint];
+                }
             }
             p.magnitude[k] = guess;
             // ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼ fⱼ: the base.
@@ -358,52 +390,102 @@ impl LoadHistory {
         // B̂ₖⱼ over the samples the two joints have in common, with this sample's sign of j. The
         // common case, both with every sample of a full ring, weighs the ring's slots in place.
         let mut by_slot = [0.0; HISTORY];
-        let full = weights(len);
         for (age, &s) in slots.iter().enumerate().take(len) {
             by_slot[s] = full[age];
         }
-        let jn = self.joints;
+        let every = len == HISTORY && p.count.iter().all(|&c| c == HISTORY);
+        if every && nt == self.joints && terms.iter().enumerate().all(|(j, t)| t.joint == j) {
+            // A term on every joint, in order: each slot's couplings are laid out as B̂.
+            extrapolate(
+                &mut p.coupling,
+                &self.coupling,
+                terms,
+                &signs[..nt],
+                &by_slot,
+            );
+            p.solve(terms);
+            return;
+        }
         // Each term's joint and sign, read once (not through the terms in the pair loop).
         p.joint_sign.clear();
         p.joint_sign
             .extend(terms.iter().map(|t| (t.joint, signs[t.joint])));
-        let every = len == HISTORY && p.count.iter().all(|&c| c == HISTORY);
+        let block = self.joints * MAX_LOAD * self.joints;
         for (k, tk) in terms.iter().enumerate() {
             if p.count[k] == 0 {
                 continue;
             }
             for r in 0..tk.law.load_dim().min(MAX_LOAD) {
                 let row = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
-                let pairs =
-                    &self.coupling[(tk.joint * MAX_LOAD + r) * jn * HISTORY..][..jn * HISTORY];
-                if every {
-                    for (x, &(joint, sign)) in row.iter_mut().zip(&p.joint_sign) {
-                        let c = &pairs[joint * HISTORY..][..HISTORY];
-                        let mut sum = 0.0;
-                        for s in 0..HISTORY {
-                            sum += by_slot[s] * c[s];
-                        }
-                        *x = sign * sum;
-                    }
-                    continue;
-                }
-                for (j, &(joint, sign)) in p.joint_sign.iter().enumerate() {
+                let at = (tk.joint * MAX_LOAD + r) * self.joints;
+                let entry = |s: usize, joint: usize| self.coupling[s * block + at + joint];
+                for (j, (x, &(joint, sign))) in row.iter_mut().zip(&p.joint_sign).enumerate() {
                     let count = p.count[k].min(p.count[j]);
                     if count == 0 {
                         continue;
                     }
-                    let c = &pairs[joint * HISTORY..][..HISTORY];
                     let sum: f64 = if count == HISTORY {
-                        (0..HISTORY).map(|s| by_slot[s] * c[s]).sum()
+                        (0..HISTORY).map(|s| by_slot[s] * entry(s, joint)).sum()
                     } else {
                         let w = weights(count);
-                        (0..count).map(|i| w[i] * c[slots[i]]).sum()
+                        (0..count).map(|i| w[i] * entry(slots[i], joint)).sum()
                     };
-                    row[j] = sign * sum;
+                    *x = sign * sum;
                 }
             }
         }
         p.solve(terms);
+    }
+}
+
+/// B̂ = Σₛ wₛBₛ (`w` by slot) with this sample's `sign` of each column into `out`, for a term on
+/// every joint, in order: each slot's block of `coupling` is then laid out as B̂ (row r of term k
+/// at row k·MAX_LOAD + r), and the rows past a term's load are skipped. Summed over the slots in
+/// order, as the pair loop sums.
+fn extrapolate(
+    out: &mut [f64],
+    coupling: &[f64],
+    terms: &[FrictionTerm],
+    sign: &[f64],
+    w: &[f64; HISTORY],
+) {
+    // Compiled for each small number of terms (constant bounds: unrolled, free of bounds
+    // checks), generic beyond.
+    match terms.len() {
+        1 => extrapolate_sized::<1>(out, coupling, terms, sign, w),
+        2 => extrapolate_sized::<2>(out, coupling, terms, sign, w),
+        3 => extrapolate_sized::<3>(out, coupling, terms, sign, w),
+        4 => extrapolate_sized::<4>(out, coupling, terms, sign, w),
+        _ => extrapolate_sized::<0>(out, coupling, terms, sign, w),
+    }
+}
+
+/// [`extrapolate`] for NT terms (0: any number).
+#[inline(always)]
+fn extrapolate_sized<const NT: usize>(
+    out: &mut [f64],
+    coupling: &[f64],
+    terms: &[FrictionTerm],
+    sign: &[f64],
+    w: &[f64; HISTORY],
+) {
+    let nt = if NT > 0 { NT } else { terms.len() };
+    let block = nt * MAX_LOAD * nt;
+    let c: [&[f64]; HISTORY] = std::array::from_fn(|s| &coupling[s * block..][..block]);
+    let (out, sign) = (&mut out[..block], &sign[..nt]);
+    for (k, t) in terms[..nt].iter().enumerate() {
+        for r in 0..t.law.load_dim().min(MAX_LOAD) {
+            let at = (k * MAX_LOAD + r) * nt;
+            let row = &mut out[at..][..nt];
+            let rows: [&[f64]; HISTORY] = std::array::from_fn(|s| &c[s][at..][..nt]);
+            for j in 0..nt {
+                let mut sum = 0.0;
+                for s in 0..HISTORY {
+                    sum += w[s] * rows[s][j];
+                }
+                row[j] = sign[j] * sum;
+            }
+        }
     }
 }
 
