@@ -361,6 +361,7 @@ impl LoadHistory {
         p.magnitude.resize(nt, 0.0);
         p.active.clear();
         p.first.clear();
+        p.first.resize(nt, 0.0);
         p.coupling.clear();
         p.coupling.resize(nt * MAX_LOAD * nt, 0.0);
         p.base.clear();
@@ -543,7 +544,7 @@ struct Predicted {
     active: Vec<bool>,
     /// Per term: the predicted magnitude.
     magnitude: Vec<f64>,
-    /// The single pass's magnitudes (the fallback).
+    /// Per term: the single pass's magnitude (the fallback; 0 for a term without history).
     first: Vec<f64>,
     /// Per term: the predicted loads at the current magnitudes.
     load: Vec<[f64; MAX_LOAD]>,
@@ -614,14 +615,16 @@ impl Predicted {
             ..
         } = self;
         let (active, magnitude) = (&active[..nt], &mut magnitude[..nt]);
-        let (base, load) = (&base[..nt], &mut load[..nt]);
+        let (base, load, first) = (&base[..nt], &mut load[..nt], &mut first[..nt]);
         let coupling = &coupling[..nt * MAX_LOAD * nt];
+        // F's entries (past the terms, the dense matrix's identity padding is zero).
+        let len = if nt <= SMALL { nt } else { step.len() };
         for iteration in 0..=PREDICTION_STEPS {
             // F(f) into `step`, with each term's predicted loads kept for the matrix. Each term is
             // measured against its own magnitude: moments and forces mix in F, and a common scale
             // would make the stop depend on the length unit.
             let (mut converged, mut finite) = (true, true);
-            let f = &mut step.as_mut_slice()[..];
+            let f = &mut step.as_mut_slice()[..len];
             f.fill(0.0);
             for (k, t) in terms.iter().enumerate() {
                 if !active[k] {
@@ -642,7 +645,7 @@ impl Predicted {
                 let h = t.law.value(&y[..dim]) + t.constant;
                 if iteration == 0 {
                     // The single pass: h at the extrapolated magnitudes' loads.
-                    first.push(h);
+                    first[k] = h;
                 }
                 f[k] = magnitude[k] - h;
                 if !h.is_finite() {
@@ -706,12 +709,8 @@ impl Predicted {
         }
         // Not converged: the single pass (the frictionless start where even it is not finite).
         let all_finite = self.first.iter().all(|f| f.is_finite());
-        let mut first = self.first.iter();
-        for (f, &a) in self.magnitude.iter_mut().zip(&self.active) {
-            *f = match (a, all_finite) {
-                (true, true) => *first.next().expect("one per active term"),
-                _ => 0.0,
-            };
+        for ((f, &a), &first) in self.magnitude.iter_mut().zip(&self.active).zip(&self.first) {
+            *f = if a && all_finite { first } else { 0.0 };
         }
     }
 }
