@@ -47,15 +47,17 @@ pub(super) struct LoadHistory {
     joints: usize,
     /// Per slot: whether it has the couplings.
     coupled: [bool; HISTORY],
-    /// Per slot, joint k, load row r and joint j (slot-major): Bₖⱼ's row r with dⱼ unsigned. A
-    /// row's entries are contiguous in each slot, so that the extrapolation runs along them.
+    /// Per slot, joint k, load row r and joint j (slot-major): Bₖⱼ's row r as recorded, which
+    /// `unsign` times makes it Bₖⱼ with dⱼ unsigned. A row's entries are contiguous in each slot,
+    /// so that the extrapolation runs along them.
     coupling: Vec<f64>,
+    /// Per slot and joint j: the factor of column j in `coupling` that removes the velocity sign
+    /// (the solver's couplings are recorded as they are, in one copy a row).
+    unsign: Vec<f64>,
     /// The unsigned columns φ_q⁻ᵀdⱼ of the joints recorded in a sample (n each), scratch.
     columns: Vec<f64>,
     /// One column being solved (a joint at rest has none from the solver).
     column: DVector<f64>,
-    /// Scratch of `record`: each term's joint and its velocity sign.
-    term_signs: Vec<(usize, f64)>,
     /// Scratch of the predicted equations ([`Predicted`]), sized once.
     predicted: Predicted,
     /// Slots filled (at most HISTORY); the newest is `newest`.
@@ -96,9 +98,9 @@ impl LoadHistory {
             joints: coupled,
             coupled: [false; HISTORY],
             coupling: vec![0.0; coupled * MAX_LOAD * coupled * HISTORY],
+            unsign: vec![0.0; coupled * HISTORY],
             columns: Vec::new(),
             column: DVector::zeros(0),
-            term_signs: Vec::with_capacity(joints),
             predicted: Predicted::new(joints),
             len: 0,
             newest: 0,
@@ -187,19 +189,29 @@ impl LoadHistory {
         if resting.is_empty() {
             // The solver's couplings, unsigned (its directions have the velocity signs, ±1).
             let (coupling, first_row) = (columns.coupling, columns.first_row);
-            let nt = terms.len();
-            self.term_signs.clear();
-            self.term_signs
-                .extend(terms.iter().map(|t| (t.joint, signs[t.joint])));
+            let (nt, jn) = (terms.len(), self.joints);
+            // A term on every joint, in order: each term's rows are copied as they are.
+            let in_order = nt == jn && terms.iter().enumerate().all(|(j, t)| t.joint == j);
             for (k, tk) in terms.iter().enumerate() {
-                for r in 0..tk.law.load_dim() {
-                    let at = self.at(slot, tk.joint, r);
-                    let to = &mut self.coupling[at..][..self.joints];
-                    let from = &coupling[(first_row[k] + r) * nt..][..nt];
-                    for (&(j, s), b) in self.term_signs.iter().zip(from) {
-                        to[j] = s * b;
+                let dim = tk.law.load_dim();
+                let at = self.at(slot, tk.joint, 0);
+                let from = &coupling[first_row[k] * nt..][..dim * nt];
+                if in_order {
+                    self.coupling[at..][..dim * nt].copy_from_slice(from);
+                    continue;
+                }
+                for (to, from) in self.coupling[at..][..dim * jn]
+                    .chunks_exact_mut(jn)
+                    .zip(from.chunks_exact(nt))
+                {
+                    for (t, b) in terms.iter().zip(from) {
+                        to[t.joint] = *b;
                     }
                 }
+            }
+            let unsign = &mut self.unsign[slot * jn..][..jn];
+            for t in terms {
+                unsign[t.joint] = signs[t.joint];
             }
             self.coupled[slot] = true;
             return;
@@ -248,6 +260,9 @@ impl LoadHistory {
                     self.coupling[at + tj.joint] = sum;
                 }
             }
+        }
+        for t in terms.iter().chain(resting) {
+            self.unsign[slot * self.joints + t.joint] = 1.0;
         }
         self.coupled[slot] = true;
     }
@@ -399,7 +414,7 @@ impl LoadHistory {
             // A term on every joint, in order: each slot's couplings are laid out as B̂.
             extrapolate(
                 &mut p.coupling,
-                &self.coupling,
+                (&self.coupling, &self.unsign),
                 terms,
                 &signs[..nt],
                 &by_slot,
@@ -419,7 +434,9 @@ impl LoadHistory {
             for r in 0..tk.law.load_dim().min(MAX_LOAD) {
                 let row = &mut p.coupling[(k * MAX_LOAD + r) * nt..][..nt];
                 let at = (tk.joint * MAX_LOAD + r) * self.joints;
-                let entry = |s: usize, joint: usize| self.coupling[s * block + at + joint];
+                let entry = |s: usize, joint: usize| {
+                    self.unsign[s * self.joints + joint] * self.coupling[s * block + at + joint]
+                };
                 for (j, (x, &(joint, sign))) in row.iter_mut().zip(&p.joint_sign).enumerate() {
                     let count = p.count[k].min(p.count[j]);
                     if count == 0 {
@@ -439,13 +456,13 @@ impl LoadHistory {
     }
 }
 
-/// B̂ = Σₛ wₛBₛ (`w` by slot) with this sample's `sign` of each column into `out`, for a term on
-/// every joint, in order: each slot's block of `coupling` is then laid out as B̂ (row r of term k
-/// at row k·MAX_LOAD + r), and the rows past a term's load are skipped. Summed over the slots in
-/// order, as the pair loop sums.
+/// B̂ = Σₛ wₛBₛ (`w` by slot, Bₛ the recorded couplings times their `unsign`) with this sample's
+/// `sign` of each column into `out`, for a term on every joint, in order: each slot's block of
+/// `coupling` is then laid out as B̂ (row r of term k at row k·MAX_LOAD + r), and the rows past a
+/// term's load are skipped. Summed over the slots in order, as the pair loop sums.
 fn extrapolate(
     out: &mut [f64],
-    coupling: &[f64],
+    (coupling, unsign): (&[f64], &[f64]),
     terms: &[FrictionTerm],
     sign: &[f64],
     w: &[f64; HISTORY],
@@ -453,11 +470,11 @@ fn extrapolate(
     // Compiled for each small number of terms (constant bounds: unrolled, free of bounds
     // checks), generic beyond.
     match terms.len() {
-        1 => extrapolate_sized::<1>(out, coupling, terms, sign, w),
-        2 => extrapolate_sized::<2>(out, coupling, terms, sign, w),
-        3 => extrapolate_sized::<3>(out, coupling, terms, sign, w),
-        4 => extrapolate_sized::<4>(out, coupling, terms, sign, w),
-        _ => extrapolate_sized::<0>(out, coupling, terms, sign, w),
+        1 => extrapolate_sized::<1>(out, (coupling, unsign), terms, sign, w),
+        2 => extrapolate_sized::<2>(out, (coupling, unsign), terms, sign, w),
+        3 => extrapolate_sized::<3>(out, (coupling, unsign), terms, sign, w),
+        4 => extrapolate_sized::<4>(out, (coupling, unsign), terms, sign, w),
+        _ => extrapolate_sized::<0>(out, (coupling, unsign), terms, sign, w),
     }
 }
 
@@ -465,7 +482,7 @@ fn extrapolate(
 #[inline(always)]
 fn extrapolate_sized<const NT: usize>(
     out: &mut [f64],
-    coupling: &[f64],
+    (coupling, unsign): (&[f64], &[f64]),
     terms: &[FrictionTerm],
     sign: &[f64],
     w: &[f64; HISTORY],
@@ -473,6 +490,21 @@ fn extrapolate_sized<const NT: usize>(
     let nt = if NT > 0 { NT } else { terms.len() };
     let block = nt * MAX_LOAD * nt;
     let c: [&[f64]; HISTORY] = std::array::from_fn(|s| &coupling[s * block..][..block]);
+    // For a fixed size, the unsigning factors in a fixed-size array (the constant bounds then
+    // reach the loop below: unrolled).
+    let mut small = [[0.0; SMALL_SOLVE_MAX]; HISTORY];
+    if NT > 0 {
+        for (s, u) in small.iter_mut().enumerate() {
+            u[..NT].copy_from_slice(&unsign[s * NT..][..NT]);
+        }
+    }
+    let u = |s: usize, j: usize| {
+        if NT > 0 {
+            small[s][j]
+        } else {
+            unsign[s * nt + j]
+        }
+    };
     let (out, sign) = (&mut out[..block], &sign[..nt]);
     for (k, t) in terms[..nt].iter().enumerate() {
         for r in 0..t.law.load_dim().min(MAX_LOAD) {
@@ -482,7 +514,7 @@ fn extrapolate_sized<const NT: usize>(
             for j in 0..nt {
                 let mut sum = 0.0;
                 for s in 0..HISTORY {
-                    sum += w[s] * rows[s][j];
+                    sum += w[s] * (u(s, j) * rows[s][j]);
                 }
                 row[j] = sign[j] * sum;
             }
@@ -831,6 +863,15 @@ mod tests {
                 (moved - exact).abs() < 1e-12 * exact,
                 "{signs:?}: {moved} vs {exact}"
             );
+            // The journal as the second of two joints: recorded and extrapolated by the loops
+            // over the pairs of joints (not those for a term on every joint), the same start.
+            let second = FrictionTerm {
+                joint: 1,
+                ..term.clone()
+            };
+            let at = (t, b.clone(), s);
+            let apart = predict_after(&jac, std::slice::from_ref(&second), &samples, at, true)[0];
+            assert_eq!(apart.to_bits(), moved.to_bits(), "{apart} vs {moved}");
             let plain = predict_after(&jac, terms, &samples, (t, b, s), false)[0];
             assert!((plain - exact).abs() > 0.1 * exact, "{plain} vs {exact}");
         }
