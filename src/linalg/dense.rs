@@ -40,7 +40,9 @@ macro_rules! with_size {
 /// variable-length loops' counters and vector prologues (`range.rs`) at a third of the
 /// factorisation's instructions, and n = 9 went from 3.1k to 1.9k instructions a factorisation.
 /// The same steps in the same order as the loop, so the same results bit for bit; larger n take
-/// the loop. (The solve kernels gained nothing from it: their loops are one level deep.)
+/// the loop. The transposed solves' dot products unroll the same way (their lengths vary with
+/// the row: callgrind, the targets' slider-crank, about 175 instructions a sample); the plain
+/// solve's did not gain.
 macro_rules! unroll {
     (for $k:ident in 0..$n:expr => $body:block) => {{
         let n: usize = $n;
@@ -63,6 +65,10 @@ macro_rules! unroll {
 /// What a solve kernel reads (factors, row permutation, row and column scales) and its scratch.
 type KernelParts<'a> = (&'a [f64], &'a [usize], &'a [f64], &'a [f64], &'a mut [f64]);
 
+/// Right-hand sides that [`Lu::solve_transpose_many`] takes through the factors together (a pair:
+/// one SSE2 register).
+pub const LANES: usize = 2;
+
 /// A dense LU factorisation P·A = L·U of an n × n matrix (equilibrated first), reusable across
 /// samples: the storage is allocated once by [`Lu::new`].
 #[derive(Debug, Clone)]
@@ -75,6 +81,9 @@ pub struct Lu {
     row_scale: Vec<f64>,
     col_scale: Vec<f64>,
     tmp: Vec<f64>,
+    /// Scratch of [`Lu::solve_transpose_many`]: entry i of each right-hand side of a block (sized
+    /// at its first use).
+    lanes: Vec<[f64; LANES]>,
 }
 
 impl Lu {
@@ -87,6 +96,7 @@ impl Lu {
             row_scale: vec![1.0; n],
             col_scale: vec![1.0; n],
             tmp: vec![0.0; n],
+            lanes: Vec::new(),
         }
     }
 
@@ -180,6 +190,37 @@ impl Lu {
             n,
             solve_transpose_kernel(a, perm, rs, cs, tmp, b.as_mut_slice())
         );
+    }
+
+    /// Solves Aᵀ xᵢ = bᵢ in place for several right-hand sides stored one after another in `b`
+    /// (n entries each), [`LANES`] at a time in one pass over the factors: each factor entry is
+    /// loaded once for the pair and their sums run side by side in one SSE2 register (callgrind,
+    /// n = 9 and four right-hand sides: 1.17k instructions against 1.44k for four
+    /// [`Self::solve_transpose`]; four lanes at a time ran out of registers, 1.48k). Each
+    /// right-hand side sees the arithmetic of [`Self::solve_transpose`] in its order, so the
+    /// results are the same bit for bit.
+    pub fn solve_transpose_many(&mut self, b: &mut [f64]) {
+        let n = self.dim();
+        if n == 0 {
+            return;
+        }
+        assert_eq!(b.len() % n, 0, "whole right-hand sides of {n} entries");
+        if self.lanes.len() != n {
+            self.lanes = vec![[0.0; LANES]; n];
+        }
+        let (a, perm, rs, cs) = (
+            self.lu.as_slice(),
+            &self.perm,
+            &self.row_scale,
+            &self.col_scale,
+        );
+        for block in b.chunks_mut(LANES * n) {
+            let lanes = &mut self.lanes;
+            with_size!(
+                n,
+                solve_transpose_lanes_kernel(a, perm, rs, cs, lanes, block)
+            );
+        }
     }
 }
 
@@ -351,23 +392,89 @@ fn solve_transpose_kernel(
     for i in 0..n {
         tmp[i] = b[i] * cs[i];
     }
-    for i in 0..n {
+    unroll!(for i in 0..n => {
         // Summed from −0.0 as `Iterator::sum` does, left to right.
         let mut s = -0.0;
         for j in 0..i {
             s += a[i * n + j] * tmp[j];
         }
         tmp[i] = (tmp[i] - s) / a[i * n + i];
-    }
-    for i in (0..n).rev() {
+    });
+    unroll!(for k in 0..n => {
+        let i = n - 1 - k;
         let mut s = -0.0;
         for j in i + 1..n {
             s += a[i * n + j] * tmp[j];
         }
         tmp[i] -= s;
-    }
+    });
     for (t, &p) in tmp.iter().zip(perm) {
         b[p] = t * rs[p];
+    }
+}
+
+/// Σⱼ a[i·n + j] tⱼ over `js` (entries of column i of the column-major factors) lane by lane,
+/// each lane summed from −0.0 left to right as [`solve_transpose_kernel`] sums.
+#[inline(always)]
+fn lanes_dot(
+    a: &[f64],
+    n: usize,
+    i: usize,
+    js: std::ops::Range<usize>,
+    t: &[[f64; LANES]],
+) -> [f64; LANES] {
+    let mut s = [-0.0; LANES];
+    for j in js {
+        let (aij, tj) = (a[i * n + j], t[j]);
+        for c in 0..LANES {
+            s[c] += aij * tj[c];
+        }
+    }
+    s
+}
+
+/// [`solve_transpose_kernel`] on up to [`LANES`] right-hand sides at once (`b`: m ≤ LANES of
+/// them, n entries each), lane c of `t` carrying right-hand side c; lanes beyond m carry zeros
+/// and are not written back.
+#[inline(always)]
+fn solve_transpose_lanes_kernel(
+    n: usize,
+    a: &[f64],
+    perm: &[usize],
+    rs: &[f64],
+    cs: &[f64],
+    t: &mut [[f64; LANES]],
+    b: &mut [f64],
+) {
+    let a = &a[..n * n];
+    let (perm, rs, cs, t) = (&perm[..n], &rs[..n], &cs[..n], &mut t[..n]);
+    if b.len() < LANES * n {
+        t.fill([0.0; LANES]);
+    }
+    for (c, x) in (0..LANES).zip(b.chunks_exact(n)) {
+        for i in 0..n {
+            t[i][c] = x[i] * cs[i];
+        }
+    }
+    // Unrolled (see [`unroll!`]): with a literal n every index below is a constant.
+    unroll!(for i in 0..n => {
+        let s = lanes_dot(a, n, i, 0..i, t);
+        let d = a[i * n + i];
+        for (x, s) in t[i].iter_mut().zip(s) {
+            *x = (*x - s) / d;
+        }
+    });
+    unroll!(for k in 0..n => {
+        let i = n - 1 - k;
+        let s = lanes_dot(a, n, i, i + 1..n, t);
+        for (x, s) in t[i].iter_mut().zip(s) {
+            *x -= s;
+        }
+    });
+    for (c, x) in (0..LANES).zip(b.chunks_exact_mut(n)) {
+        for (ti, &p) in t.iter().zip(perm) {
+            x[p] = ti[c] * rs[p];
+        }
     }
 }
 
@@ -446,6 +553,43 @@ mod tests {
             let back = &a * DVector::from_column_slice(x);
             let b = DVector::from_column_slice(&many[4 * k..4 * k + 4]);
             assert!((back - b).amax() < 1e-9, "right-hand side {k}");
+        }
+    }
+
+    #[test]
+    fn transposed_solves_together_match_one_at_a_time() {
+        // Sizes with and without the unrolled kernels; 1 to 9 right-hand sides (whole and partial
+        // blocks of lanes), with zero entries as the sparse friction directions have.
+        for n in [4, 9, 13] {
+            let a = DMatrix::from_fn(n, n, |i, j| {
+                ((i * 5 + j * 3) as f64 * 0.41).sin() * 10f64.powi((j % 3) as i32)
+                    + (i == j) as u8 as f64
+            });
+            let mut lu = Lu::new(n);
+            assert!(lu.factor(&a));
+            for m in 1..=9 {
+                let many: Vec<f64> = (0..n * m)
+                    .map(|i| {
+                        if i % 4 == 1 {
+                            0.0
+                        } else {
+                            (i as f64 * 0.7).cos() * 10f64.powi(i as i32 % 3)
+                        }
+                    })
+                    .collect();
+                let mut together = many.clone();
+                lu.solve_transpose_many(&mut together);
+                for (k, x) in together.chunks(n).enumerate() {
+                    let mut one = DVector::from_column_slice(&many[n * k..n * (k + 1)]);
+                    lu.solve_transpose(&mut one);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(x),
+                        bits(one.as_slice()),
+                        "n = {n}, {m} sides, side {k}"
+                    );
+                }
+            }
         }
     }
 

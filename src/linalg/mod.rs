@@ -98,6 +98,21 @@ impl Factorization {
         }
     }
 
+    /// xᵢ ← A⁻ᵀxᵢ for the right-hand sides stored one after another in `x` (A's size each):
+    /// together in one pass when dense ([`Lu::solve_transpose_many`]), else one at a time through
+    /// `scratch`.
+    pub fn solve_transpose_many(&mut self, x: &mut [f64], scratch: &mut DVector<f64>) {
+        if let Factorization::Dense(lu) = self {
+            return lu.solve_transpose_many(x);
+        }
+        let n = scratch.len();
+        for xi in x.chunks_exact_mut(n) {
+            scratch.copy_from_slice(xi);
+            self.solve_transpose(scratch);
+            xi.copy_from_slice(scratch.as_slice());
+        }
+    }
+
     /// The dense LU, if this is one (the redundancy reduction needs its matrix).
     pub fn dense_mut(&mut self) -> Option<&mut Lu> {
         match self {

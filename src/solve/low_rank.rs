@@ -20,22 +20,24 @@ use nalgebra::{DMatrix, DVector};
 /// matrix is factorised: the t × t capacitance would cost more than it saves).
 pub const MAX_TERMS: usize = 24;
 
-/// The columns of W = φ_q⁻ᵀ D, one per friction term k: `y` ← φ_q⁻ᵀ dₖ (one transposed solve
-/// with the kinematics' LU), handed to `column(k, y)`.
+/// W = φ_q⁻ᵀ D into `w` (n × t column-major, column k = φ_q⁻ᵀ dₖ for friction term k): the
+/// columns dₖ written out, then solved together with the kinematics' LU (`y`: n entries of
+/// scratch for a factorisation that solves one at a time).
 pub(super) fn solve_directions(
     p: &Problem,
     jlu: &mut Factorization,
     y: &mut DVector<f64>,
-    mut column: impl FnMut(usize, &DVector<f64>),
+    w: &mut [f64],
 ) {
-    for (k, term) in p.terms.iter().enumerate() {
-        y.as_mut_slice().fill(0.0);
+    let n = p.b.len();
+    let w = &mut w[..n * p.terms.len()];
+    w.fill(0.0);
+    for (term, col) in p.terms.iter().zip(w.chunks_exact_mut(n)) {
         for &(i, d) in &term.geometry.dir {
-            y[i] += d;
+            col[i] += d;
         }
-        jlu.solve_transpose(y);
-        column(k, y);
     }
+    jlu.solve_transpose_many(w, y);
 }
 
 /// Scratch and factors of the low-rank form.
@@ -70,10 +72,7 @@ impl LowRank {
         let entries = p.terms.iter().flat_map(|t| &t.geometry.load).map(Vec::len);
         self.g.clear();
         self.g.reserve(entries.sum());
-        let w = self.w.as_mut_slice();
-        solve_directions(p, jlu, &mut self.y, |k, col| {
-            w[k * n..(k + 1) * n].copy_from_slice(col.as_slice())
-        });
+        solve_directions(p, jlu, &mut self.y, self.w.as_mut_slice());
     }
 
     /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with

@@ -108,10 +108,8 @@ fn orientation_in(
                     ws.uniqueness_y = DVector::zeros(n);
                 }
                 let w = &mut ws.uniqueness_w;
-                w.clear();
-                low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, |_, col| {
-                    w.extend_from_slice(col.as_slice())
-                });
+                w.resize(n * t, 0.0);
+                low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, w);
                 &ws.uniqueness_w
             };
             magnitudes::couplings(p, w, &mut ws.uniqueness_b, &mut ws.uniqueness_rows);
