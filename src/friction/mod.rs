@@ -68,7 +68,9 @@ impl LoadLaw {
 
     /// h(y). The planar laws inline (the callers run this for every term of every residual, and
     /// inlined the bounds checks on `y` fold into theirs), the spatial ones in `value_spatial`.
-    #[inline]
+    /// Always: as a hint LLVM dropped it from the residual's law loop after unrelated changes
+    /// (callgrind, targets: 0.2k instructions a sample for the calls).
+    #[inline(always)]
     pub fn value(&self, y: &[f64]) -> f64 {
         match *self {
             LoadLaw::Journal { arm } => arm * norm2(y[0], y[1]),

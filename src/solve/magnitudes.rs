@@ -33,7 +33,7 @@ pub(super) fn couplings(
     let (n, t) = (p.b.len(), p.terms.len());
     first_row.clear();
     let rows: usize = p.terms.iter().map(|t| t.law.load_dim()).sum();
-    coupling.clear();
+    // Every entry is written below.
     coupling.resize(rows * t, 0.0);
     let w = &w[..n * t];
     let mut row = 0;
@@ -41,14 +41,34 @@ pub(super) fn couplings(
         first_row.push(row);
         for l in term.geometry.load.iter().take(term.law.load_dim()) {
             let b = &mut coupling[row * t..(row + 1) * t];
-            for &(c, v) in l {
-                for (j, bj) in b.iter_mut().enumerate() {
-                    *bj += v * w[j * n + c];
-                }
+            // Four columns at a time, then one (plain index steps: chunk iterators divided).
+            let mut j = 0;
+            while j + 4 <= t {
+                b[j..j + 4].copy_from_slice(&load_row_times::<4>(l, &w[j * n..], n));
+                j += 4;
+            }
+            while j < t {
+                b[j] = load_row_times::<1>(l, &w[j * n..], n)[0];
+                j += 1;
             }
             row += 1;
         }
     }
+}
+
+/// l·W for the first `G` columns of `w` (n entries each), each summed in a register over the load
+/// row's entries in their order from +0.0 (callgrind: a third of the instructions of the sums
+/// into memory, a bounds check and a loop counter at every product).
+#[inline(always)]
+fn load_row_times<const G: usize>(l: &[(usize, f64)], w: &[f64], n: usize) -> [f64; G] {
+    let cols: [&[f64]; G] = std::array::from_fn(|j| &w[j * n..(j + 1) * n]);
+    let mut s = [0.0; G];
+    for &(c, v) in l {
+        for (s, col) in s.iter_mut().zip(cols) {
+            *s += v * col[c];
+        }
+    }
+    s
 }
 
 /// λ₀, the coupling B and Newton's state on the magnitudes (sized once per number of terms).
@@ -255,6 +275,37 @@ mod tests {
     use super::super::{newton, prepare, relative_residual, Criterion, Method, Workspace};
     use crate::linalg::Factorization;
     use nalgebra::DVector;
+
+    /// B = L W summed four columns at a time and then one by one is the plain sum over the load
+    /// rows' entries into zeroed rows, bit for bit, for 1 to 9 terms (whole and partial blocks).
+    #[test]
+    fn couplings_match_the_plain_sums() {
+        let fixture = super::super::fixtures::two_journals(0.3);
+        let base = fixture.problem();
+        let n = base.b.len();
+        for t in 1..=9 {
+            let mut p = base.clone();
+            p.terms = (0..t).map(|k| base.terms[k % 2].clone()).collect();
+            let w: Vec<f64> = (0..n * t).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+            let (mut b, mut rows) = (vec![f64::NAN; 3], Vec::new());
+            super::couplings(&p, &w, &mut b, &mut rows);
+            let mut plain = Vec::new();
+            for term in &p.terms {
+                for l in term.geometry.load.iter().take(term.law.load_dim()) {
+                    let mut row = vec![0.0; t];
+                    for &(c, v) in l {
+                        for (j, bj) in row.iter_mut().enumerate() {
+                            *bj += v * w[j * n + c];
+                        }
+                    }
+                    plain.extend(row);
+                }
+            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&b), bits(&plain), "{t} terms");
+            assert_eq!(rows.len(), t);
+        }
+    }
 
     /// Newton on the magnitudes takes Newton's steps on λ: from the frictionless start both reach
     /// the same solution in the same number of iterations, on a 4 × 4 φ_q with two journals

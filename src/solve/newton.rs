@@ -6,7 +6,7 @@
 //! A backtracking line search on the residual keeps it from wandering at kinks of the law (zero
 //! load, the switch of a two-end contact).
 
-use super::residual::{evaluate_laws, relative_residual};
+use super::residual::{evaluate_laws, relative_residual, residual_with_evaluated_laws};
 use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
 use crate::linalg::Factorization;
 use nalgebra::DVector;
@@ -145,7 +145,7 @@ pub(super) fn iterate_magnitudes(
     let mut res: Option<f64> = None;
     if let Criterion::Relative(tol) = criterion {
         if ws.magnitudes.may_meet(p, &ws.f, tol) {
-            let at_start = relative_residual(p, lambda, ws);
+            let at_start = residual_with_evaluated_laws(p, lambda, ws);
             if at_start <= tol {
                 return Ok(Solution {
                     iterations: 0,

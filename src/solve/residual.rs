@@ -39,6 +39,23 @@ fn add_transposed(jac: &Jacobian, lambda: &[f64], r: &mut [f64], scale: &mut [f6
 /// (so that the measure does not depend on units): scale = maxᵢ (|bᵢ| + Σⱼ|Jᵀᵢⱼλⱼ| + Σₖ|dₖᵢ fₖ|),
 /// with J = φ_q and λ expanded from μ when the problem is reduced ([`super::Problem::unreduced`]).
 pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace) -> f64 {
+    // The magnitudes fₖ = hₖ(Lₖλ) + cₖ, each joint's load and hₖ kept for the factorisation that
+    // Newton makes next at this λ, the uniqueness test and the per-joint friction
+    // ([`Workspace::evaluated_at`]).
+    evaluate_laws(p, lambda, ws);
+    residual_with_evaluated_laws(p, lambda, ws)
+}
+
+/// [`relative_residual`] at `lambda` where [`evaluate_laws`] has just been run at this same
+/// `lambda` (its magnitudes in `ws.f`): Newton's start evaluates the laws first to see whether
+/// the full residual is worth evaluating ([`super::magnitudes::Magnitudes::may_meet`]), and then
+/// does not evaluate them twice.
+pub(super) fn residual_with_evaluated_laws(
+    p: &Problem,
+    lambda: &DVector<f64>,
+    ws: &mut Workspace,
+) -> f64 {
+    debug_assert!(ws.evaluated_at(lambda, p.terms.len()).is_some());
     // R = φ_qᵀλ − b − Σ dₖfₖ and its scale, in one pass over φ_q's entries when not reduced (over
     // plain slices: this runs two or three times a sample).
     let n = p.b.len();
@@ -58,10 +75,7 @@ pub fn relative_residual(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspace)
             add_terms(u.jac, ws.expanded.as_slice(), scale);
         }
     }
-    // The magnitudes fₖ = hₖ(Lₖλ) + cₖ, each joint's load and hₖ kept for the factorisation that
-    // Newton makes next at this λ, the uniqueness test and the per-joint friction
-    // ([`Workspace::evaluated_at`]), then their forces.
-    evaluate_laws(p, lambda, ws);
+    // The magnitudes' forces.
     let (r, scale) = (&mut ws.r.as_mut_slice()[..n], &mut ws.scale[..n]);
     for (t, &f) in p.terms.iter().zip(&ws.f) {
         for &(i, d) in &t.geometry.dir {
