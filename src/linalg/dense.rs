@@ -67,7 +67,7 @@ type KernelParts<'a> = (&'a [f64], &'a [usize], &'a [f64], &'a [f64], &'a mut [f
 
 /// Right-hand sides that [`Lu::solve_transpose_many`] takes through the factors together (a pair:
 /// one SSE2 register).
-pub const LANES: usize = 2;
+const LANES: usize = 2;
 
 /// A dense LU factorisation P·A = L·U of an n × n matrix (equilibrated first), reusable across
 /// samples: the storage is allocated once by [`Lu::new`].
@@ -193,7 +193,7 @@ impl Lu {
     }
 
     /// Solves Aᵀ xᵢ = bᵢ in place for several right-hand sides stored one after another in `b`
-    /// (n entries each), [`LANES`] at a time in one pass over the factors: each factor entry is
+    /// (n entries each), a pair at a time in one pass over the factors: each factor entry is
     /// loaded once for the pair and their sums run side by side in one SSE2 register (callgrind,
     /// n = 9 and four right-hand sides: 1.17k instructions against 1.44k for four
     /// [`Self::solve_transpose`]; four lanes at a time ran out of registers, 1.48k). Each
