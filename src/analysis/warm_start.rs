@@ -51,8 +51,8 @@ pub(super) struct LoadHistory {
     /// `unsign` times makes it Bₖⱼ with dⱼ unsigned. A row's entries are contiguous in each slot,
     /// so that the extrapolation runs along them.
     coupling: Vec<f64>,
-    /// Per slot and joint j: the factor of column j in `coupling` that removes the velocity sign
-    /// (the solver's couplings are recorded as they are, in one copy a row).
+    /// Per slot and joint j: the factor 1/s of column j in `coupling` that removes the velocity
+    /// sign s (the solver's couplings are recorded as they are, in one copy a row).
     unsign: Vec<f64>,
     /// The unsigned columns φ_q⁻ᵀdⱼ of the joints recorded in a sample (n each), scratch.
     columns: Vec<f64>,
@@ -187,7 +187,8 @@ impl LoadHistory {
             return;
         };
         if resting.is_empty() {
-            // The solver's couplings, unsigned (its directions have the velocity signs, ±1).
+            // The solver's couplings, unsigned (its directions carry the velocity signs: ±1, or
+            // a stiction ramp's fraction, which the factor 1/s undoes as well).
             let (coupling, first_row) = (columns.coupling, columns.first_row);
             let (nt, jn) = (terms.len(), self.joints);
             // A term on every joint, in order: each term's rows are copied as they are.
@@ -211,12 +212,12 @@ impl LoadHistory {
             }
             let unsign = &mut self.unsign[slot * jn..][..jn];
             for t in terms {
-                unsign[t.joint] = signs[t.joint];
+                unsign[t.joint] = 1.0 / signs[t.joint];
             }
             self.coupled[slot] = true;
             return;
         }
-        // With joints at rest: the unsigned columns, the terms' from W (times their signs), the
+        // With joints at rest: the unsigned columns, the terms' from W (divided by their signs), the
         // resting joints' (whose directions are unsigned) solved here, and Bₖⱼ = Lₖ · column j
         // for every recorded pair.
         let (w, lu) = (columns.w, columns.lu);
@@ -230,7 +231,7 @@ impl LoadHistory {
                 &w.as_slice()[k * n..],
             );
             for (c, wc) in to.iter_mut().zip(from) {
-                *c = s * wc;
+                *c = wc / s;
             }
         }
         if self.column.len() != n {
@@ -855,7 +856,14 @@ mod tests {
         let exact = arm * (10.0 + 3.0 * (2.3 * t).sin());
         // The friction turning one way throughout, and reversing between the recorded samples
         // and again at the predicted one: the couplings are kept without the sign.
-        for signs in [[1.0; HISTORY + 1], [1.0, 1.0, -1.0, -1.0, 1.0]] {
+        // A stiction ramp's fractional signs too: the couplings are divided by them, not
+        // multiplied (which only undoes ±1).
+        for signs in [
+            [1.0; HISTORY + 1],
+            [1.0, 1.0, -1.0, -1.0, 1.0],
+            [0.5; HISTORY + 1],
+            [0.5, 0.8, -0.3, 1.0, 0.6],
+        ] {
             let samples: Vec<_> = (0..HISTORY).map(|i| sample(i as f64, signs[i])).collect();
             let (_, _, b, s) = sample(t, signs[HISTORY]);
             let moved = predict_after(&jac, terms, &samples, (t, b.clone(), s), true)[0];
