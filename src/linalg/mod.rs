@@ -9,7 +9,7 @@ mod sparse;
 mod tree;
 
 pub use dense::Lu;
-pub use small::{solve_small, solve_small_equilibrated, SMALL_SOLVE_MAX};
+pub use small::{solve_equilibrated, solve_small, solve_small_equilibrated, SMALL_SOLVE_MAX};
 pub use sparse::SparseLu;
 pub use tree::TreeLu;
 

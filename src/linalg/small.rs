@@ -124,7 +124,7 @@ pub fn solve_small_equilibrated(a: &mut [f64], x: &mut [f64]) -> Option<f64> {
 
 /// [`solve_small_equilibrated`] for M unknowns: R A C y = R x, x = C y.
 #[inline(always)]
-fn solve_equilibrated<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<f64> {
+pub fn solve_equilibrated<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<f64> {
     let (a, x) = (&mut a[..M * M], &mut x[..M]);
     let mut rs = [0.0f64; SMALL_SOLVE_MAX];
     for c in 0..M {

@@ -19,7 +19,7 @@
 //! the multipliers, R(λ) in full ([`super::relative_residual`]).
 
 use super::{Evaluated, Problem, MAX_LOAD};
-use crate::linalg::{solve_small_equilibrated, Factorization, Lu, SMALL_SOLVE_MAX};
+use crate::linalg::{solve_equilibrated, Factorization, Lu, SMALL_SOLVE_MAX};
 use nalgebra::{DMatrix, DVector};
 
 /// B = L W for the terms of `p` from W (n × t column-major) into `coupling`: term k's load row r
@@ -69,6 +69,75 @@ fn load_row_times<const G: usize>(l: &[(usize, f64)], w: &[f64], n: usize) -> [f
         }
     }
     s
+}
+
+/// I − ∇h B into `c` (column-major t × t for the t terms of `p`) at the loads of `evaluated` from the
+/// couplings of [`couplings`]: entry (k, j) = δₖⱼ − Σᵣ ∂hₖ/∂yᵣ Bₖᵣⱼ, the sum in the order of the
+/// load rows; a term at h ≤ 0 (no friction) and zero gradient components add nothing.
+fn jacobian_into(
+    p: &Problem,
+    evaluated: &[Evaluated],
+    coupling: &[f64],
+    first_row: &[usize],
+    c: &mut [f64],
+) {
+    let t = p.terms.len();
+    c.fill(0.0);
+    for k in 0..t {
+        c[k * t + k] = 1.0;
+    }
+    let mut grad = [0.0; MAX_LOAD];
+    for (k, (term, e)) in p.terms.iter().zip(evaluated).enumerate() {
+        if e.h <= 0.0 {
+            continue;
+        }
+        let dim = term.law.load_dim();
+        term.law.gradient(&e.load[..dim], &mut grad);
+        for (r, &g) in grad[..dim].iter().enumerate() {
+            if g == 0.0 {
+                continue;
+            }
+            let b = &coupling[(first_row[k] + r) * t..][..t];
+            for (j, bj) in b.iter().enumerate() {
+                c[j * t + k] -= g * bj;
+            }
+        }
+    }
+}
+
+/// [`jacobian_into`] for T terms, as T columns: each row summed in registers over its load rows
+/// (the same operations in the same order), then stored.
+#[inline(always)]
+fn jacobian_fixed<const T: usize>(
+    p: &Problem,
+    evaluated: &[Evaluated],
+    coupling: &[f64],
+    first_row: &[usize],
+) -> [[f64; T]; T] {
+    let mut c = [[0.0; T]; T];
+    let mut grad = [0.0; MAX_LOAD];
+    for (k, (term, e)) in p.terms[..T].iter().zip(&evaluated[..T]).enumerate() {
+        let mut row = [0.0; T];
+        row[k] = 1.0;
+        if e.h > 0.0 {
+            let dim = term.law.load_dim();
+            term.law.gradient(&e.load[..dim], &mut grad);
+            let rows = &coupling[first_row[k] * T..];
+            for (r, &g) in grad[..dim].iter().enumerate() {
+                if g == 0.0 {
+                    continue;
+                }
+                let b = &rows[r * T..][..T];
+                for (x, bj) in row.iter_mut().zip(b) {
+                    *x -= g * bj;
+                }
+            }
+        }
+        for (col, x) in c.iter_mut().zip(row) {
+            col[k] = x;
+        }
+    }
+    c
 }
 
 /// λ₀, the coupling B and Newton's state on the magnitudes (sized once per number of terms).
@@ -155,61 +224,59 @@ impl Magnitudes {
         f_of_lambda: &[f64],
         pivot_ratio: &mut f64,
     ) -> bool {
-        let t = self.f.len();
-        // Column-major t × t: entry (k, j) = δₖⱼ − Σᵣ ∂hₖ/∂yᵣ Bₖᵣⱼ; on the stack (and solved by
-        // the fixed-size elimination) for the usual few terms.
-        let small = t <= SMALL_SOLVE_MAX;
-        let mut fixed = [0.0; SMALL_SOLVE_MAX * SMALL_SOLVE_MAX];
-        let c = if small {
-            &mut fixed[..t * t]
-        } else {
-            let lu = self.jacobian.as_mut().expect("prepared");
-            let c = lu.matrix_mut().as_mut_slice();
-            c.fill(0.0);
-            c
-        };
-        for k in 0..t {
-            c[k * t + k] = 1.0;
-        }
-        let mut grad = [0.0; MAX_LOAD];
-        for (k, (term, e)) in p.terms.iter().zip(evaluated).enumerate() {
-            if e.h <= 0.0 {
-                continue;
-            }
-            let dim = term.law.load_dim();
-            term.law.gradient(&e.load[..dim], &mut grad);
-            for (r, &g) in grad[..dim].iter().enumerate() {
-                if g == 0.0 {
-                    continue;
-                }
-                let b = &self.coupling[(self.first_row[k] + r) * t..][..t];
-                for (j, bj) in b.iter().enumerate() {
-                    c[j * t + k] -= g * bj;
-                }
-            }
-        }
-        for ((s, f), fl) in self.step.iter_mut().zip(&self.f).zip(f_of_lambda) {
-            *s = f - fl;
-        }
-        if small {
-            match solve_small_equilibrated(c, &mut self.step.as_mut_slice()[..t]) {
-                Some(ratio) => *pivot_ratio = ratio,
-                None => {
-                    *pivot_ratio = 0.0;
+        let solved = match self.f.len() {
+            1 => self.small_step::<1>(p, evaluated, f_of_lambda),
+            2 => self.small_step::<2>(p, evaluated, f_of_lambda),
+            3 => self.small_step::<3>(p, evaluated, f_of_lambda),
+            4 => self.small_step::<4>(p, evaluated, f_of_lambda),
+            _ => {
+                let lu = self.jacobian.as_mut().expect("prepared");
+                jacobian_into(
+                    p,
+                    evaluated,
+                    &self.coupling,
+                    &self.first_row,
+                    lu.matrix_mut().as_mut_slice(),
+                );
+                let ok = lu.factor_in_place();
+                *pivot_ratio = lu.pivot_ratio;
+                if !ok {
                     return false;
                 }
+                for ((s, f), fl) in self.step.iter_mut().zip(&self.f).zip(f_of_lambda) {
+                    *s = f - fl;
+                }
+                lu.solve(&mut self.step);
+                Some(lu.pivot_ratio)
             }
-        } else {
-            let lu = self.jacobian.as_mut().expect("prepared");
-            let ok = lu.factor_in_place();
-            *pivot_ratio = lu.pivot_ratio;
-            if !ok {
+        };
+        match solved {
+            Some(ratio) => *pivot_ratio = ratio,
+            None => {
+                *pivot_ratio = 0.0;
                 return false;
             }
-            lu.solve(&mut self.step);
         }
         self.prev.copy_from_slice(&self.f);
         true
+    }
+
+    /// [`Self::newton_step`] for T ≤ [`SMALL_SOLVE_MAX`] terms: the matrix formed in registers
+    /// ([`jacobian_fixed`]) and solved by the equilibrated elimination for T unknowns, with the
+    /// pivot ratio (None: singular). Compiled for each T: at four terms the runtime-sized forming
+    /// wrote each entry through a strided, bounds-checked index.
+    fn small_step<const T: usize>(
+        &mut self,
+        p: &Problem,
+        evaluated: &[Evaluated],
+        f_of_lambda: &[f64],
+    ) -> Option<f64> {
+        let mut c = jacobian_fixed::<T>(p, evaluated, &self.coupling, &self.first_row);
+        let (f, fl) = (&self.f[..T], &f_of_lambda[..T]);
+        let mut x: [f64; T] = std::array::from_fn(|k| f[k] - fl[k]);
+        let ratio = solve_equilibrated::<T>(c.as_flattened_mut(), &mut x);
+        self.step.as_mut_slice()[..T].copy_from_slice(&x);
+        ratio
     }
 
     /// Whether the current iterate may meet the relative criterion `tol`, from the laws alone
@@ -304,6 +371,63 @@ mod tests {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&b), bits(&plain), "{t} terms");
             assert_eq!(rows.len(), t);
+        }
+    }
+
+    /// I − ∇h B formed in registers for 1 to 4 terms is the runtime-sized forming bit for bit,
+    /// with terms at rest (h = 0) and a load at the journal's kink (zero gradient) among them.
+    #[test]
+    fn fixed_size_jacobian_matches_the_general_forming() {
+        let fixture = super::super::fixtures::two_journals(0.3);
+        let base = fixture.problem();
+        let n = base.b.len();
+        for t in 1..=super::SMALL_SOLVE_MAX {
+            let mut p = base.clone();
+            p.terms = (0..t).map(|k| base.terms[k % 2].clone()).collect();
+            let w: Vec<f64> = (0..n * t).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+            let (mut b, mut rows) = (Vec::new(), Vec::new());
+            super::couplings(&p, &w, &mut b, &mut rows);
+            // Some case has friction terms with a nonzero gradient.
+            let mut coupled = false;
+            for case in 0..3 {
+                let evaluated: Vec<super::Evaluated> = (0..t)
+                    .map(|k| {
+                        let mut load = [0.0; super::MAX_LOAD];
+                        if (k + case) % 3 != 2 {
+                            for (r, y) in load.iter_mut().enumerate() {
+                                *y = ((k * 7 + r * 3 + case) as f64 * 0.91).cos() * 50.0;
+                            }
+                        }
+                        let dim = p.terms[k].law.load_dim();
+                        let h = if (k + case) % 4 == 1 {
+                            0.0
+                        } else {
+                            p.terms[k].law.value(&load[..dim])
+                        };
+                        super::Evaluated { load, h }
+                    })
+                    .collect();
+                let mut general = vec![f64::NAN; t * t];
+                super::jacobian_into(&p, &evaluated, &b, &rows, &mut general);
+                let fixed: Vec<f64> = match t {
+                    1 => super::jacobian_fixed::<1>(&p, &evaluated, &b, &rows)
+                        .as_flattened()
+                        .to_vec(),
+                    2 => super::jacobian_fixed::<2>(&p, &evaluated, &b, &rows)
+                        .as_flattened()
+                        .to_vec(),
+                    3 => super::jacobian_fixed::<3>(&p, &evaluated, &b, &rows)
+                        .as_flattened()
+                        .to_vec(),
+                    _ => super::jacobian_fixed::<4>(&p, &evaluated, &b, &rows)
+                        .as_flattened()
+                        .to_vec(),
+                };
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fixed), bits(&general), "{t} terms, case {case}");
+                coupled |= general.iter().any(|&x| x != 0.0 && x != 1.0);
+            }
+            assert!(coupled, "{t} terms");
         }
     }
 
