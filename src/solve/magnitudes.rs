@@ -122,12 +122,11 @@ fn jacobian_fixed<const T: usize>(
         if e.h > 0.0 {
             let dim = term.law.load_dim();
             term.law.gradient(&e.load[..dim], &mut grad);
-            let rows = &coupling[first_row[k] * T..];
-            for (r, &g) in grad[..dim].iter().enumerate() {
+            let rows = coupling[first_row[k] * T..][..dim * T].chunks_exact(T);
+            for (&g, b) in grad[..dim].iter().zip(rows) {
                 if g == 0.0 {
                     continue;
                 }
-                let b = &rows[r * T..][..T];
                 for (x, bj) in row.iter_mut().zip(b) {
                     *x -= g * bj;
                 }
@@ -205,11 +204,38 @@ impl Magnitudes {
     pub fn multipliers(&self, w: &DMatrix<f64>, lambda: &mut DVector<f64>) {
         let n = self.lambda0.len();
         let l = &mut lambda.as_mut_slice()[..n];
+        match self.f.len() {
+            1 => self.multipliers_fixed::<1>(w.as_slice(), l),
+            2 => self.multipliers_fixed::<2>(w.as_slice(), l),
+            3 => self.multipliers_fixed::<3>(w.as_slice(), l),
+            4 => self.multipliers_fixed::<4>(w.as_slice(), l),
+            _ => self.multipliers_by_columns(w.as_slice(), l),
+        }
+    }
+
+    /// [`Self::multipliers`] for any number of terms: λ₀ plus W's columns one by one.
+    fn multipliers_by_columns(&self, w: &[f64], l: &mut [f64]) {
         l.copy_from_slice(self.lambda0.as_slice());
-        for (&fj, wj) in self.f.iter().zip(w.as_slice().chunks_exact(n)) {
+        for (&fj, wj) in self.f.iter().zip(w.chunks_exact(l.len())) {
             for (li, wi) in l.iter_mut().zip(wj) {
                 *li += wi * fj;
             }
+        }
+    }
+
+    /// [`Self::multipliers`] for T terms: each λᵢ = λ₀ᵢ + Wᵢ₀f₀ + Wᵢ₁f₁ + … summed in a register
+    /// in the order of the columns (as the column-by-column updates do), in one pass over λ.
+    #[inline(always)]
+    fn multipliers_fixed<const T: usize>(&self, w: &[f64], l: &mut [f64]) {
+        let n = l.len();
+        let f: &[f64; T] = self.f[..T].try_into().expect("T terms");
+        let cols: [&[f64]; T] = std::array::from_fn(|j| &w[j * n..(j + 1) * n]);
+        for (i, (li, l0)) in l.iter_mut().zip(self.lambda0.as_slice()).enumerate() {
+            let mut s = *l0;
+            for (col, fj) in cols.iter().zip(f) {
+                s += col[i] * fj;
+            }
+            *li = s;
         }
     }
 
@@ -247,18 +273,12 @@ impl Magnitudes {
                     *s = f - fl;
                 }
                 lu.solve(&mut self.step);
+                self.prev.copy_from_slice(&self.f);
                 Some(lu.pivot_ratio)
             }
         };
-        match solved {
-            Some(ratio) => *pivot_ratio = ratio,
-            None => {
-                *pivot_ratio = 0.0;
-                return false;
-            }
-        }
-        self.prev.copy_from_slice(&self.f);
-        true
+        *pivot_ratio = solved.unwrap_or(0.0);
+        solved.is_some()
     }
 
     /// [`Self::newton_step`] for T ≤ [`SMALL_SOLVE_MAX`] terms: the matrix formed in registers
@@ -274,9 +294,11 @@ impl Magnitudes {
         let mut c = jacobian_fixed::<T>(p, evaluated, &self.coupling, &self.first_row);
         let (f, fl) = (&self.f[..T], &f_of_lambda[..T]);
         let mut x: [f64; T] = std::array::from_fn(|k| f[k] - fl[k]);
-        let ratio = solve_equilibrated::<T>(c.as_flattened_mut(), &mut x);
+        let ratio = solve_equilibrated::<T>(c.as_flattened_mut(), &mut x)?;
         self.step.as_mut_slice()[..T].copy_from_slice(&x);
-        ratio
+        // (A copy of T entries, not a call to memcpy.)
+        self.prev[..T].copy_from_slice(&self.f[..T]);
+        Some(ratio)
     }
 
     /// Whether the current iterate may meet the relative criterion `tol`, from the laws alone
@@ -428,6 +450,30 @@ mod tests {
                 coupled |= general.iter().any(|&x| x != 0.0 && x != 1.0);
             }
             assert!(coupled, "{t} terms");
+        }
+    }
+
+    /// λ₀ + W f summed entry by entry for 1 to 4 terms is the column-by-column sum bit for bit.
+    #[test]
+    fn fixed_size_multipliers_match_the_column_sums() {
+        let n = 7;
+        for t in 1..=super::SMALL_SOLVE_MAX {
+            let m = super::Magnitudes {
+                lambda0: nalgebra::DVector::from_fn(n, |i, _| (i as f64 * 1.3).cos() * 1e2),
+                f: (0..t)
+                    .map(|j| (j as f64 * 2.1).sin() * 30.0 + 0.1)
+                    .collect(),
+                ..Default::default()
+            };
+            let w: Vec<f64> = (0..n * t).map(|i| (i as f64 * 0.53).sin() * 1e3).collect();
+            let (mut fixed, mut plain) = (
+                nalgebra::DVector::from_element(n, f64::NAN),
+                vec![f64::NAN; n],
+            );
+            m.multipliers(&nalgebra::DMatrix::from_column_slice(n, t, &w), &mut fixed);
+            m.multipliers_by_columns(&w, &mut plain);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(fixed.as_slice()), bits(&plain), "{t} terms");
         }
     }
 
