@@ -18,7 +18,7 @@
 //! the low-rank form computes anyway. The residual that decides convergence is still that of
 //! the multipliers, R(λ) in full ([`super::relative_residual`]).
 
-use super::{Evaluated, Problem, MAX_LOAD};
+use super::{Evaluated, Problem, Workspace, MAX_LOAD};
 use crate::linalg::{solve_equilibrated, Factorization, Lu, SMALL_SOLVE_MAX};
 use nalgebra::{DMatrix, DVector};
 
@@ -156,6 +156,48 @@ pub struct Magnitudes {
     step: DVector<f64>,
     /// LU of I − ∇h B beyond [`SMALL_SOLVE_MAX`] terms (fewer are solved on the stack).
     jacobian: Option<Lu>,
+    /// A second set of a residual evaluation's buffers, for the line search's start
+    /// ([`swap_evaluation`]).
+    other: Evaluation,
+}
+
+/// The buffers a residual evaluation ([`super::relative_residual`]) writes in the workspace: the
+/// laws' magnitudes, loads and point, the residual and its scale, λ expanded.
+#[derive(Debug, Clone, Default)]
+struct Evaluation {
+    f: Vec<f64>,
+    evaluated: Vec<Evaluated>,
+    lambda: Vec<f64>,
+    r: DVector<f64>,
+    scale: Vec<f64>,
+    expanded: DVector<f64>,
+}
+
+/// Exchanges the workspace's residual evaluation with the second set kept by its magnitudes
+/// (sized as the workspace's on first use): between two exchanges, a residual evaluated at
+/// another point leaves the workspace's last evaluation as it was, without evaluating it again.
+pub(super) fn swap_evaluation(ws: &mut Workspace) {
+    let Workspace {
+        magnitudes,
+        f,
+        evaluated,
+        evaluated_lambda,
+        r,
+        scale,
+        expanded,
+        ..
+    } = ws;
+    let o = &mut magnitudes.other;
+    if o.r.len() != r.len() {
+        o.r = DVector::zeros(r.len());
+    }
+    o.scale.resize(scale.len(), 0.0);
+    std::mem::swap(f, &mut o.f);
+    std::mem::swap(evaluated, &mut o.evaluated);
+    std::mem::swap(evaluated_lambda, &mut o.lambda);
+    std::mem::swap(r, &mut o.r);
+    std::mem::swap(scale, &mut o.scale);
+    std::mem::swap(expanded, &mut o.expanded);
 }
 
 impl Magnitudes {
@@ -498,6 +540,47 @@ mod tests {
         assert_eq!(a.iterations, b.iterations);
         assert!((&on_lambda - &on_f).amax() < 1e-12, "{on_lambda} vs {on_f}");
         assert!(relative_residual(&p, &on_f, &mut ws) <= 1e-14);
+    }
+
+    /// A residual evaluated between two [`super::swap_evaluation`]s leaves the workspace's
+    /// evaluation (laws, residual, scale) as it was, the same bits as evaluating it again, and
+    /// the second set holds the other point's evaluation.
+    #[test]
+    fn an_evaluation_between_two_swaps_leaves_the_last_one() {
+        let fixture = super::super::fixtures::two_journals(0.3);
+        let p = fixture.problem();
+        let mut ws = Workspace::new(4);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let state = |ws: &Workspace| {
+            let loads = ws
+                .evaluated
+                .iter()
+                .flat_map(|e| e.load.iter().chain([&e.h]));
+            let loads: Vec<f64> = loads.copied().collect();
+            let at = &ws.evaluated_lambda;
+            [
+                bits(&ws.f),
+                bits(&loads),
+                bits(ws.r.as_slice()),
+                bits(&ws.scale),
+                bits(at),
+            ]
+        };
+        let (a, b) = (
+            DVector::from_vec(vec![3.0, -40.0, 7.5, 120.0]),
+            DVector::from_vec(vec![-9.0, 25.0, 1.5, -60.0]),
+        );
+        relative_residual(&p, &b, &mut ws);
+        let at_b = state(&ws);
+        relative_residual(&p, &a, &mut ws);
+        let at_a = state(&ws);
+        assert_ne!(at_a, at_b);
+        super::swap_evaluation(&mut ws);
+        relative_residual(&p, &b, &mut ws);
+        super::swap_evaluation(&mut ws);
+        assert_eq!(state(&ws), at_a);
+        super::swap_evaluation(&mut ws);
+        assert_eq!(state(&ws), at_b);
     }
 
     /// A start that already meets the criterion takes no iteration (the laws say it may, the

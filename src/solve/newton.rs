@@ -6,6 +6,7 @@
 //! A backtracking line search on the residual keeps it from wandering at kinks of the law (zero
 //! load, the switch of a two-end contact).
 
+use super::magnitudes::swap_evaluation;
 use super::residual::{evaluate_laws, relative_residual, residual_with_evaluated_laws};
 use super::{locking_joints, Criterion, Failure, Problem, Solution, Workspace, SINGULAR};
 use crate::linalg::Factorization;
@@ -178,20 +179,21 @@ pub(super) fn iterate_magnitudes(
         loop {
             ws.magnitudes.along_step(alpha);
             ws.magnitudes.multipliers(ws.low_rank.w(), lambda);
-            let mut new_res = relative_residual(p, lambda, ws);
+            let new_res = relative_residual(p, lambda, ws);
             let met = matches!(criterion, Criterion::Relative(tol) if new_res <= tol);
             let before = match res {
                 Some(r) => r,
                 // A full step that meets the criterion is taken without comparison.
                 None if met => f64::INFINITY,
                 None => {
-                    // The start's residual, for the comparison; then this point's evaluation
-                    // again, which the next step reads.
+                    // The start's residual, for the comparison, into the second buffers: this
+                    // point's evaluation, which the next step reads, stays (not evaluated again).
                     let mut at_start = std::mem::take(&mut ws.step);
                     at_start.copy_from(&ws.prev);
+                    swap_evaluation(ws);
                     let r = relative_residual(p, &at_start, ws);
+                    swap_evaluation(ws);
                     ws.step = at_start;
-                    new_res = relative_residual(p, lambda, ws);
                     res = Some(r);
                     r
                 }
