@@ -266,18 +266,30 @@ impl Magnitudes {
     }
 
     /// [`Self::multipliers`] for T terms: each λᵢ = λ₀ᵢ + Wᵢ₀f₀ + Wᵢ₁f₁ + … summed in a register
-    /// in the order of the columns (as the column-by-column updates do), in one pass over λ.
+    /// in the order of the columns (as the column-by-column updates do), in one pass over λ, two
+    /// entries at a time (in one vector register: a third of the instructions of one at a time).
     #[inline(always)]
     fn multipliers_fixed<const T: usize>(&self, w: &[f64], l: &mut [f64]) {
         let n = l.len();
         let f: &[f64; T] = self.f[..T].try_into().expect("T terms");
         let cols: [&[f64]; T] = std::array::from_fn(|j| &w[j * n..(j + 1) * n]);
-        for (i, (li, l0)) in l.iter_mut().zip(self.lambda0.as_slice()).enumerate() {
-            let mut s = *l0;
+        let l0 = &self.lambda0.as_slice()[..n];
+        let pairs = n / 2 * 2;
+        for i in (0..pairs).step_by(2) {
+            let mut s = [l0[i], l0[i + 1]];
+            for (col, fj) in cols.iter().zip(f) {
+                let c = &col[i..i + 2];
+                s[0] += c[0] * fj;
+                s[1] += c[1] * fj;
+            }
+            l[i..i + 2].copy_from_slice(&s);
+        }
+        for i in pairs..n {
+            let mut s = l0[i];
             for (col, fj) in cols.iter().zip(f) {
                 s += col[i] * fj;
             }
-            *li = s;
+            l[i] = s;
         }
     }
 
