@@ -734,8 +734,6 @@ impl<'s> Analysis<'s> {
                 }
                 _ => false,
             };
-            // The sample's preparation, for each range problem to extend.
-            self.solver.keep_preparation();
             for rest in &resting {
                 let (mut bounds, mut found) = ([0.0; 2], 0);
                 for side in [1.0, -1.0] {
@@ -751,15 +749,7 @@ impl<'s> Analysis<'s> {
                     };
                     zeros(&mut l, lambda.len());
                     l.copy_from(&lambda);
-                    // The sample's preparation with the joint's term added, then its direction
-                    // negated: the numbers of a fresh `solve::prepare` of each.
-                    let (lu, range) = (&mut self.kin.lu, &mut self.solver);
-                    if side > 0.0 {
-                        solve::prepare_extended(&with, lu, range);
-                    } else {
-                        solve::prepare_negated_last(&with, lu, range);
-                    }
-                    if solve::solve_prepared(
+                    if solve::solve(
                         &with,
                         Method::Newton,
                         opts.criterion,
@@ -768,8 +758,8 @@ impl<'s> Analysis<'s> {
                         } else {
                             solve::Start::Multipliers
                         },
-                        lu,
-                        range,
+                        &mut self.kin.lu,
+                        &mut self.solver,
                         &mut l,
                     )
                     .is_ok()

@@ -12,7 +12,7 @@
 //! costs per iteration one t × t factorisation (t the number of terms) instead of an n × n one.
 //! K is singular exactly when the capacitance C = I − G W is (det K = det φ_qᵀ · det C).
 
-use super::{Evaluated, FrictionTerm, Problem, MAX_LOAD};
+use super::{Evaluated, Problem, MAX_LOAD};
 use crate::linalg::{Factorization, Lu};
 use nalgebra::{DMatrix, DVector};
 
@@ -20,21 +20,19 @@ use nalgebra::{DMatrix, DVector};
 /// matrix is factorised: the t × t capacitance would cost more than it saves).
 pub const MAX_TERMS: usize = 24;
 
-/// W = φ_q⁻ᵀ D into `w` (n × t column-major, column k = φ_q⁻ᵀ dₖ for friction term k of `terms`,
-/// n = `y.len()`): the columns dₖ written out, then solved together with the kinematics' LU
-/// (`y`: n entries of scratch for a factorisation that solves one at a time). Each column sees
-/// the arithmetic of a solve of it alone, so a column is the same whichever others it is
-/// solved with.
+/// W = φ_q⁻ᵀ D into `w` (n × t column-major, column k = φ_q⁻ᵀ dₖ for friction term k): the
+/// columns dₖ written out, then solved together with the kinematics' LU (`y`: n entries of
+/// scratch for a factorisation that solves one at a time).
 pub(super) fn solve_directions(
-    terms: &[FrictionTerm],
+    p: &Problem,
     jlu: &mut Factorization,
     y: &mut DVector<f64>,
     w: &mut [f64],
 ) {
-    let n = y.len();
-    let w = &mut w[..n * terms.len()];
+    let n = p.b.len();
+    let w = &mut w[..n * p.terms.len()];
     w.fill(0.0);
-    for (term, col) in terms.iter().zip(w.chunks_exact_mut(n)) {
+    for (term, col) in p.terms.iter().zip(w.chunks_exact_mut(n)) {
         for &(i, d) in &term.geometry.dir {
             col[i] += d;
         }
@@ -63,44 +61,6 @@ pub struct LowRank {
 impl LowRank {
     /// Computes W for this sample's terms.
     pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
-        self.size(p);
-        solve_directions(&p.terms, jlu, &mut self.y, self.w.as_mut_slice());
-    }
-
-    /// W of `p`, whose terms are those of the problem whose W is `base` (n × (t − 1) column-major)
-    /// and one more: `base`'s columns copied (the same solves of the same columns,
-    /// [`solve_directions`]) and the last one solved, so the same W as [`Self::prepare`] of `p`
-    /// for one solve.
-    pub fn extend(&mut self, p: &Problem, base: &[f64], jlu: &mut Factorization) {
-        self.size(p);
-        let (n, t) = (p.b.len(), p.terms.len());
-        assert_eq!(
-            base.len(),
-            n * (t - 1),
-            "W of the problem without the last term"
-        );
-        let (w, last) = self.w.as_mut_slice().split_at_mut(n * (t - 1));
-        w.copy_from_slice(base);
-        solve_directions(&p.terms[t - 1..], jlu, &mut self.y, last);
-    }
-
-    /// W of the last [`Self::prepare`]d (or [`Self::extend`]ed) problem with its last term's
-    /// direction negated: the last column negated, the same W as a fresh solve of −d. The solve
-    /// is linear in its right-hand side and rounds symmetrically, so each non-zero entry is
-    /// negated exactly; a zero entry comes from zeros of the right-hand side (written +0.0 on
-    /// either side) through the factors and keeps its sign.
-    pub fn negate_last(&mut self) {
-        let n = self.w.nrows();
-        let last = self.w.as_mut_slice().len() - n;
-        for v in &mut self.w.as_mut_slice()[last..] {
-            if *v != 0.0 {
-                *v = -*v;
-            }
-        }
-    }
-
-    /// Storage for the W of `p`, and room for every entry of its G.
-    fn size(&mut self, p: &Problem) {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.w.shape() != (n, t) {
             self.w = DMatrix::zeros(n, t);
@@ -112,6 +72,7 @@ impl LowRank {
         let entries = p.terms.iter().flat_map(|t| &t.geometry.load).map(Vec::len);
         self.g.clear();
         self.g.reserve(entries.sum());
+        solve_directions(p, jlu, &mut self.y, self.w.as_mut_slice());
     }
 
     /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with

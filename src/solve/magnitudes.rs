@@ -210,64 +210,6 @@ impl Magnitudes {
         w: &DMatrix<f64>,
         frictionless: Option<&DVector<f64>>,
     ) {
-        self.size(p);
-        let n = p.b.len();
-        match frictionless.filter(|l| l.len() == n) {
-            Some(l) => self.lambda0.copy_from(l),
-            None => {
-                self.lambda0.copy_from(&p.b);
-                jlu.solve_transpose(&mut self.lambda0);
-            }
-        }
-        couplings(p, w.as_slice(), &mut self.coupling, &mut self.first_row);
-    }
-
-    /// What [`Self::prepare`] makes for `p`, whose terms are those of the `base` problem's (the
-    /// same b, φ_q and first terms) and one more, from `base` (its λ₀, couplings and first rows)
-    /// and `w` (W of `p`): λ₀ and the couplings among the first terms copied, the couplings with
-    /// the new term formed (each entry the sum [`couplings`] forms, so the same numbers).
-    pub fn extend(&mut self, p: &Problem, base: (&[f64], &[f64], &[usize]), w: &DMatrix<f64>) {
-        let (lambda0, coupling, first_row) = base;
-        self.size(p);
-        let (n, t) = (p.b.len(), p.terms.len());
-        assert_eq!(first_row.len() + 1, t, "one term more than the base");
-        self.lambda0.as_mut_slice().copy_from_slice(lambda0);
-        let base_rows = coupling.len() / (t - 1);
-        let new_rows = p.terms[t - 1].law.load_dim();
-        self.coupling.resize((base_rows + new_rows) * t, 0.0);
-        self.first_row.clear();
-        self.first_row.extend_from_slice(first_row);
-        self.first_row.push(base_rows);
-        for (row, old) in coupling.chunks_exact(t - 1).enumerate() {
-            self.coupling[row * t..][..t - 1].copy_from_slice(old);
-        }
-        let last = &p.terms[t - 1];
-        for (r, l) in last.geometry.load.iter().take(new_rows).enumerate() {
-            let row = base_rows + r;
-            // One column at a time: the new term's few rows (the sums of any grouping).
-            for (j, b) in self.coupling[row * t..][..t - 1].iter_mut().enumerate() {
-                *b = load_row_times::<1>(l, &w.as_slice()[j * n..], n)[0];
-            }
-        }
-        self.last_column(p, w);
-    }
-
-    /// The couplings with the last term (the last entry of every row) formed again from `w`:
-    /// after its column of W changed sign ([`super::low_rank::LowRank::negate_last`]).
-    pub fn last_column(&mut self, p: &Problem, w: &DMatrix<f64>) {
-        let (n, t) = (p.b.len(), p.terms.len());
-        let last = &w.as_slice()[(t - 1) * n..t * n];
-        let mut row = 0;
-        for term in &p.terms {
-            for l in term.geometry.load.iter().take(term.law.load_dim()) {
-                self.coupling[row * t + t - 1] = load_row_times::<1>(l, last, n)[0];
-                row += 1;
-            }
-        }
-    }
-
-    /// The state sized for `p` (n unknowns, t terms).
-    fn size(&mut self, p: &Problem) {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.lambda0.len() != n {
             self.lambda0 = DVector::zeros(n);
@@ -282,6 +224,14 @@ impl Magnitudes {
         if t > SMALL_SOLVE_MAX && self.jacobian.as_ref().is_none_or(|lu| lu.dim() != t) {
             self.jacobian = Some(Lu::new(t));
         }
+        match frictionless.filter(|l| l.len() == n) {
+            Some(l) => self.lambda0.copy_from(l),
+            None => {
+                self.lambda0.copy_from(&p.b);
+                jlu.solve_transpose(&mut self.lambda0);
+            }
+        }
+        couplings(p, w.as_slice(), &mut self.coupling, &mut self.first_row);
     }
 
     /// The magnitudes to start from: `start` (one per term), or none (the frictionless λ₀).
@@ -578,55 +528,6 @@ mod tests {
             m.multipliers_by_columns(&w, &mut plain);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(fixed.as_slice()), bits(&plain), "{t} terms");
-        }
-    }
-
-    /// The preparation of a problem extended by one term (a joint at rest's friction range), and
-    /// then with that term's direction negated, is that of a fresh `prepare` of each, bit for bit
-    /// (W, λ₀, the couplings), for 1 to 5 terms before the new one (whole and partial blocks of
-    /// four couplings), with a zero in the new direction.
-    #[test]
-    fn extended_preparations_are_fresh_preparations() {
-        use super::super::{prepare_extended, prepare_negated_last, FrictionTerm};
-        let fixture = super::super::fixtures::two_journals(0.3);
-        let (jac, base) = (&fixture.jac, fixture.problem());
-        let mut jlu = Factorization::for_size(4);
-        assert!(jlu.factor_jacobian(jac, false));
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        let state = |ws: &Workspace| {
-            let (b, rows) = ws.magnitudes.coupling();
-            let w = ws.low_rank.w();
-            (
-                w.shape(),
-                bits(w.as_slice()),
-                bits(ws.magnitudes.lambda0().as_slice()),
-                bits(b),
-                rows.to_vec(),
-            )
-        };
-        let mut rest = base.terms[1].clone();
-        rest.geometry.dir = vec![(1, 0.7), (2, 0.0), (0, -1.3)];
-        for t in 1..=5 {
-            let mut p = base.clone();
-            p.terms = (0..t).map(|k| base.terms[k % 2].clone()).collect();
-            let mut range = Workspace::new(4);
-            prepare(&p, Method::Newton, &mut jlu, &mut range, None);
-            range.keep_preparation();
-            for side in [1.0, -1.0] {
-                let mut with = p.clone();
-                let mut term: FrictionTerm = rest.clone();
-                term.geometry.dir.iter_mut().for_each(|e| e.1 *= side);
-                with.terms.push(term);
-                if side > 0.0 {
-                    prepare_extended(&with, &mut jlu, &mut range);
-                } else {
-                    prepare_negated_last(&with, &mut jlu, &mut range);
-                }
-                let mut fresh = Workspace::new(4);
-                prepare(&with, Method::Newton, &mut jlu, &mut fresh, None);
-                assert!(range.magnitudes_ready && range.use_low_rank);
-                assert_eq!(state(&range), state(&fresh), "{t} terms, side {side}");
-            }
         }
     }
 

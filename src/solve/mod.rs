@@ -255,8 +255,6 @@ pub struct Workspace {
     /// The couplings B = L W formed from it, and each term's first row in them.
     uniqueness_b: Vec<f64>,
     uniqueness_rows: Vec<usize>,
-    /// A preparation kept for [`prepare_extended`] ([`Workspace::keep_preparation`]).
-    kept: Kept,
     /// The positive vector of the last spectral bound [`uniqueness`] made: the next sample's
     /// start (its loads' directions change little, so one step from it usually holds).
     uniqueness_x: Vec<f64>,
@@ -284,20 +282,8 @@ impl Workspace {
             uniqueness_b: Vec::new(),
             uniqueness_rows: Vec::new(),
             uniqueness_x: Vec::new(),
-            kept: Kept::default(),
         }
     }
-}
-
-/// The magnitude form of a problem as [`prepare`] made it, kept while the workspace solves others:
-/// W (n × t column-major), λ₀ and the couplings with each term's first row.
-#[derive(Debug, Clone, Default)]
-struct Kept {
-    ready: bool,
-    w: Vec<f64>,
-    lambda0: Vec<f64>,
-    coupling: Vec<f64>,
-    first_row: Vec<usize>,
 }
 
 impl Workspace {
@@ -334,27 +320,6 @@ impl Workspace {
     /// as (B, first_row).
     pub fn couplings(&self) -> Option<(&[f64], &[usize])> {
         self.magnitudes_ready.then(|| self.magnitudes.coupling())
-    }
-
-    /// Keeps the magnitude form of the problem last [`prepare`]d (if it has one) for
-    /// [`prepare_extended`], across the solves of other problems (copies into storage kept from
-    /// the last call).
-    pub fn keep_preparation(&mut self) {
-        let k = &mut self.kept;
-        k.ready = self.magnitudes_ready;
-        if k.ready {
-            let (coupling, first_row) = self.magnitudes.coupling();
-            for (to, from) in [
-                (&mut k.w, self.low_rank.w().as_slice()),
-                (&mut k.lambda0, self.magnitudes.lambda0().as_slice()),
-                (&mut k.coupling, coupling),
-            ] {
-                to.clear();
-                to.extend_from_slice(from);
-            }
-            k.first_row.clear();
-            k.first_row.extend_from_slice(first_row);
-        }
     }
 
     /// Readies the friction-augmented matrix of this sample's problem for `method`: the low-rank
@@ -502,43 +467,6 @@ pub fn prepare(
     if method != Method::FixedPoint {
         ws.prepare(p, method, jlu, frictionless);
     }
-}
-
-/// [`prepare`] with Newton of `p`, which is the problem whose preparation `ws` last kept
-/// ([`Workspace::keep_preparation`]) with one term appended (the same φ_q, `jlu`, b and first
-/// terms): a joint at rest's friction-range problem. W, λ₀ and the couplings among the first
-/// terms are the kept ones, only the new term's column of W (one solve) and its couplings are
-/// formed: entry for entry the arithmetic [`prepare`] does (the kept λ₀ being φ_q⁻ᵀb solved with
-/// `jlu`, as a `frictionless` given to [`prepare`] is), so the same numbers for one solve with φ_q
-/// instead of t + 1. Falls back to [`prepare`] when nothing of those terms was kept or `p` has
-/// too many terms for the magnitude form.
-pub fn prepare_extended(p: &Problem, jlu: &mut Factorization, ws: &mut Workspace) {
-    let (n, t) = (p.b.len(), p.terms.len());
-    let k = &ws.kept;
-    let reusable = t <= low_rank::MAX_TERMS
-        && k.ready
-        && k.first_row.len() + 1 == t
-        && k.w.len() == n * (t - 1);
-    if !reusable {
-        return prepare(p, Method::Newton, jlu, ws, None);
-    }
-    ws.low_rank.extend(p, &k.w, jlu);
-    ws.magnitudes
-        .extend(p, (&k.lambda0, &k.coupling, &k.first_row), ws.low_rank.w());
-    (ws.magnitudes_ready, ws.use_low_rank) = (true, true);
-}
-
-/// [`prepare`] with Newton of `p` (into `ws`), which is the problem last prepared in `ws` (by
-/// [`prepare`] or [`prepare_extended`], with Newton) with its last term's direction negated: the
-/// other side of a friction range. W's last column is negated and the couplings with it formed
-/// again, the numbers [`prepare`] makes; [`prepare`] itself when `ws` holds no magnitude form.
-pub fn prepare_negated_last(p: &Problem, jlu: &mut Factorization, ws: &mut Workspace) {
-    let (n, t) = (p.b.len(), p.terms.len());
-    if !(ws.magnitudes_ready && ws.low_rank.w().shape() == (n, t)) {
-        return prepare(p, Method::Newton, jlu, ws, None);
-    }
-    ws.low_rank.negate_last();
-    ws.magnitudes.last_column(p, ws.low_rank.w());
 }
 
 /// [`solve`] after [`prepare`] of the same problem and method.

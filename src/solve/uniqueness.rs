@@ -114,7 +114,7 @@ fn orientation_in(
                 }
                 let w = &mut ws.uniqueness_w;
                 w.resize(n * t, 0.0);
-                low_rank::solve_directions(&p.terms, jlu, &mut ws.uniqueness_y, w);
+                low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, w);
                 &ws.uniqueness_w
             };
             magnitudes::couplings(p, w, &mut ws.uniqueness_b, &mut ws.uniqueness_rows);
