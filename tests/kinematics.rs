@@ -159,15 +159,10 @@ fn chord_steps_reach_the_newton_solution() {
     }
 }
 
-/// The prediction that starts each sample's position solve ([`Kinematics::predict`]): on the
-/// planar slider-crank at 5° steps, from the third sample on (fifth order with two samples of
-/// history, eighth from the fourth sample: see the next test) it lands within 2e-8 of the
-/// solution (scale-free; 6e-9 observed at fifth order), over a thousand times closer than the
-/// second-order prediction without history (3e-5).
-#[test]
-fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
-    let speed = 150.0;
-    let step = 5f64.to_radians();
+/// The planar slider-crank driven at 150 rad/s in 5° steps (40 samples), for the prediction
+/// tests: the scene and the time step.
+fn slider_crank_at_five_degrees() -> (Scene, f64) {
+    let (speed, step) = (150.0, 5f64.to_radians());
     let s = scene(
         "robots/slider_crank.urdf",
         "crank_joint",
@@ -176,16 +171,34 @@ fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
         step,
         40,
     );
-    let model = s.model.as_ref();
+    (s, step / speed)
+}
+
+/// Largest difference of two configurations of `model`, lengths relative to its length scale
+/// (scale-free).
+fn scaled_error(
+    model: &dyn tribo::constraints::Model,
+    x: &nalgebra::DVector<f64>,
+    y: &nalgebra::DVector<f64>,
+) -> f64 {
     let l = model.length_scale();
+    (0..model.nv()).fold(0.0f64, |m, i| {
+        let scale = if model.velocity_is_angular(i) { 1.0 } else { l };
+        m.max((x[i] - y[i]).abs() / scale)
+    })
+}
+
+/// The prediction that starts each sample's position solve ([`Kinematics::predict`]): on the
+/// planar slider-crank at 5° steps, from the third sample on (fifth order with two samples of
+/// history, eighth from the fourth sample: see the next test) it lands within 2e-8 of the
+/// solution (scale-free; 6e-9 observed at fifth order), over a thousand times closer than the
+/// second-order prediction without history (3e-5).
+#[test]
+fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
+    let (s, dt) = slider_crank_at_five_degrees();
+    let model = s.model.as_ref();
     let mut a = Analysis::new(&s);
     let (mut fifth, mut second) = (0.0f64, 0.0f64);
-    let error = |x: &nalgebra::DVector<f64>, y: &nalgebra::DVector<f64>| {
-        (0..model.nv()).fold(0.0f64, |m, i| {
-            let scale = if model.velocity_is_angular(i) { 1.0 } else { l };
-            m.max((x[i] - y[i]).abs() / scale)
-        })
-    };
     for k in 0..40 {
         // The solution of sample k − 1 with the history before it.
         let mut ahead = a.kin.clone();
@@ -194,11 +207,11 @@ fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
             continue;
         }
         let mut plain = ahead.clone();
-        ahead.predict(model, step / speed);
+        ahead.predict(model, dt);
         plain.forget_predictor();
-        plain.predict(model, step / speed);
-        fifth = fifth.max(error(&ahead.q, &a.kin.q));
-        second = second.max(error(&plain.q, &a.kin.q));
+        plain.predict(model, dt);
+        fifth = fifth.max(scaled_error(model, &ahead.q, &a.kin.q));
+        second = second.max(scaled_error(model, &plain.q, &a.kin.q));
     }
     assert!(fifth < 2e-8, "prediction off by {fifth:e}");
     assert!(
@@ -213,18 +226,8 @@ fn the_prediction_is_fifth_order_on_a_planar_trajectory() {
 /// above (6e-9 observed), so that a single chord step usually closes the loop.
 #[test]
 fn the_prediction_is_eighth_order_with_three_samples_of_history() {
-    let speed = 150.0;
-    let step = 5f64.to_radians();
-    let s = scene(
-        "robots/slider_crank.urdf",
-        "crank_joint",
-        speed,
-        0.2,
-        step,
-        40,
-    );
+    let (s, dt) = slider_crank_at_five_degrees();
     let model = s.model.as_ref();
-    let l = model.length_scale();
     let mut a = Analysis::new(&s);
     let mut eighth = 0.0f64;
     for k in 0..40 {
@@ -233,11 +236,8 @@ fn the_prediction_is_eighth_order_with_three_samples_of_history() {
         if k < 4 {
             continue;
         }
-        ahead.predict(model, step / speed);
-        eighth = (0..model.nv()).fold(eighth, |m, i| {
-            let scale = if model.velocity_is_angular(i) { 1.0 } else { l };
-            m.max((ahead.q[i] - a.kin.q[i]).abs() / scale)
-        });
+        ahead.predict(model, dt);
+        eighth = eighth.max(scaled_error(model, &ahead.q, &a.kin.q));
     }
     assert!(eighth < 5e-10, "prediction off by {eighth:e}");
 }
