@@ -84,6 +84,44 @@ pub struct Lu {
     /// Scratch of [`Lu::solve_transpose_many`]: entry i of each right-hand side of a block (sized
     /// at its first use).
     lanes: Vec<[f64; LANES]>,
+    /// Where [`Lu::factor_jacobian`] puts each entry of the last Jacobian pattern it saw.
+    scatter: Scatter,
+}
+
+/// The storage offset `c·n + r` of each entry of a compressed-row pattern (`row_ptr`, `col`),
+/// kept with the pattern it was made for: φ_q has the same pattern at every sample, so that the
+/// scatter of its values is one indexed add an entry, without the walk of the rows and the
+/// offset arithmetic (callgrind, the targets' slider-crank, n = 9 and 39 entries: 0.67k
+/// instructions a factorisation for the row-by-row scatter, 0.62k with the offsets and the test
+/// of the pattern).
+///
+/// One vector, `row_ptr` (n + 1 entries), then `col`, then the offsets (as many as `col`): three
+/// would make [`Lu`] too large a variant of [`crate::linalg::Factorization`] beside its boxed
+/// ones.
+#[derive(Debug, Clone, Default)]
+struct Scatter(Vec<usize>);
+
+impl Scatter {
+    /// The offsets of `jac`'s entries in an n × n storage, remade unless they are for its pattern
+    /// already (an equality test of the index arrays, which allocates nothing).
+    fn fit(&mut self, n: usize, jac: &Jacobian) -> &[usize] {
+        let (rows, nnz) = (jac.row_ptr.len(), jac.col.len());
+        let kept = self.0.len() == rows + 2 * nnz
+            && self.0[..rows] == jac.row_ptr[..]
+            && self.0[rows..rows + nnz] == jac.col[..];
+        if !kept {
+            self.0.clear();
+            self.0.extend_from_slice(&jac.row_ptr);
+            self.0.extend_from_slice(&jac.col);
+            for (r, bounds) in jac.row_ptr[..=n].windows(2).enumerate() {
+                for &c in &jac.col[bounds[0]..bounds[1]] {
+                    assert!(c < n, "a column of the LU's size");
+                    self.0.push(c * n + r);
+                }
+            }
+        }
+        &self.0[rows + nnz..]
+    }
 }
 
 impl Lu {
@@ -97,6 +135,7 @@ impl Lu {
             col_scale: vec![1.0; n],
             tmp: vec![0.0; n],
             lanes: Vec::new(),
+            scatter: Scatter::default(),
         }
     }
 
@@ -116,12 +155,11 @@ impl Lu {
         &mut self.lu
     }
 
-    /// Factorises the square sparse `jac` (φ_q): its entries are scattered straight into the
-    /// storage by a kernel compiled for the size (the fill unrolled, the column-major offsets
-    /// `c·n + r` with a constant n) rather than through [`Jacobian::to_dense`], whose general
-    /// loop cost a third as much as the factorisation itself (callgrind, n = 9: 0.7k of 2.6k a
-    /// sample). The same sums in the same order, so the same matrix; then
-    /// [`Self::factor_in_place`].
+    /// Factorises the square sparse `jac` (φ_q): its entries are added straight into the zeroed
+    /// storage at offsets kept for its pattern ([`Scatter`]) rather than through
+    /// [`Jacobian::to_dense`], whose general loop cost a third as much as the factorisation
+    /// itself. Repeated entries add in the rows' order, as `to_dense` adds them, so the same
+    /// matrix; then [`Self::factor_in_place`].
     pub fn factor_jacobian(&mut self, jac: &Jacobian) -> bool {
         let n = self.dim();
         assert_eq!(
@@ -129,8 +167,12 @@ impl Lu {
             (n, n),
             "a square φ_q of the LU's size"
         );
-        let a = self.lu.as_mut_slice();
-        with_size!(n, scatter_kernel(a, &jac.row_ptr, &jac.col, &jac.val));
+        let at = self.scatter.fit(n, jac);
+        let a = &mut self.lu.as_mut_slice()[..n * n];
+        a.fill(0.0);
+        for (&at, &v) in at.iter().zip(&jac.val) {
+            a[at] += v;
+        }
         self.factor_in_place()
     }
 
@@ -224,20 +266,6 @@ impl Lu {
     }
 }
 
-/// a ← the n × n matrix of the compressed rows (`row_ptr`, `col`, `val`), column-major, repeated
-/// entries added in the rows' order (as [`Jacobian::to_dense`] does).
-#[inline(always)]
-fn scatter_kernel(n: usize, a: &mut [f64], row_ptr: &[usize], col: &[usize], val: &[f64]) {
-    let a = &mut a[..n * n];
-    a.fill(0.0);
-    for (r, bounds) in row_ptr[..=n].windows(2).enumerate() {
-        let (b, e) = (bounds[0], bounds[1]);
-        for (&c, &v) in col[b..e].iter().zip(&val[b..e]) {
-            a[c * n + r] += v;
-        }
-    }
-}
-
 /// Equilibrates the column-major n × n `a` (rows, then columns, to unit max-norm; the scales into
 /// `rs` and `cs`) and factorises it in place, P·R·A·C = L·U with partial pivoting (the row order in
 /// `perm`). Some(smallest / largest |pivot|), None for an exactly singular (or non-finite) matrix.
@@ -264,13 +292,21 @@ fn factor_kernel(
         *m = if *m > 0.0 { 1.0 / *m } else { 1.0 };
     }
     for j in 0..n {
-        let mut m = 0.0f64;
+        // The column's max-norm in two running maxima, of the even and of the odd rows, so
+        // that the pair of entries a register holds is compared at once (callgrind, n = 9: the
+        // single running maximum made a chain of scalar comparisons, 63 instructions a column
+        // against 45). The same value: a maximum of non-negative numbers does not depend on
+        // the order they are compared in, and NaN, which the comparison skips, is skipped in
+        // either lane.
+        let mut m = [0.0f64; 2];
         for i in 0..n {
             let v = a[j * n + i] * rs[i];
             a[j * n + i] = v;
             let x = v.abs();
-            m = if x > m { x } else { m };
+            let l = &mut m[i % 2];
+            *l = if x > *l { x } else { *l };
         }
+        let m = if m[1] > m[0] { m[1] } else { m[0] };
         let c = if m > 0.0 { 1.0 / m } else { 1.0 };
         cs[j] = c;
         for i in 0..n {
@@ -622,6 +658,38 @@ mod tests {
         assert_eq!(small_lu.perm[..], big_lu.perm[..9]);
         assert_eq!(small_lu.row_scale[..], big_lu.row_scale[..9]);
         assert_eq!(small_lu.col_scale[..], big_lu.col_scale[..9]);
+    }
+
+    #[test]
+    fn jacobian_factors_as_its_dense_matrix_across_patterns() {
+        // Two patterns in turn (the second with an entry repeated in a row, whose values add),
+        // each twice: the kept offsets are remade for a new pattern and reused for the same one.
+        let n = 5;
+        let pattern = |k: usize, repeated: bool| {
+            let mut jac = Jacobian::new(n);
+            for r in 0..n {
+                for c in [r, (r + 2) % n, (r + 3 * k + 1) % n] {
+                    jac.push(c, ((r * 5 + c * 3 + k) as f64 * 0.61).sin() + 0.1);
+                }
+                if repeated {
+                    jac.push(r, -0.0);
+                    jac.push(r, 0.25);
+                }
+                jac.end_row();
+            }
+            jac
+        };
+        let mut lu = Lu::new(n);
+        for (k, repeated) in [(0, false), (0, false), (1, true), (1, true), (0, false)] {
+            let jac = pattern(k, repeated);
+            let mut dense = DMatrix::zeros(n, n);
+            jac.to_dense(&mut dense);
+            let mut reference = Lu::new(n);
+            assert_eq!(lu.factor_jacobian(&jac), reference.factor(&dense));
+            let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&lu.lu), bits(&reference.lu), "pattern {k}");
+            assert_eq!(lu.perm, reference.perm);
+        }
     }
 
     #[test]
