@@ -110,6 +110,17 @@ pub struct Kinematics {
     /// coordinate, asked once: the scale-free norms run at every Newton step.
     angle_rows: Vec<bool>,
     angular_velocities: Vec<bool>,
+    /// What the scale-free norms divide each entry by, made once from [`Self::length_scale`]
+    /// and the two lists above: a row of φ (1 for an angle row, the length scale for a length
+    /// row: [`Self::scaled_residual`]), a velocity coordinate (1 or the length scale:
+    /// `predict_octic`) and a step component (0.5 rad or half the length scale:
+    /// [`Self::step_over_limit`]). A norm is then one division and one comparison an entry,
+    /// which the compiler runs two entries at a time, rather than a choice by a flag (callgrind,
+    /// the targets' slider-crank: 0.31k instructions a sample less). Dividing by 1 changes
+    /// nothing, bit for bit, so the norms are those of the choice.
+    row_units: Vec<f64>,
+    velocity_units: Vec<f64>,
+    step_limits: Vec<f64>,
     /// Whether the last [`Self::solve_position`] converged within tolerance of a singular
     /// position (see `singular_within_tolerance`): such a sample is refused.
     pub singular: bool,
@@ -178,7 +189,7 @@ const PHI_AND_JACOBIAN: EvalParts = EvalParts {
 impl Kinematics {
     /// Scratch for `model`, starting at its URDF configuration `q0`.
     pub fn new(model: &dyn Model) -> Self {
-        let (m, nv) = (model.m(), model.nv());
+        let (m, nv, l) = (model.m(), model.nv(), model.length_scale());
         Self {
             q: DVector::from_vec(model.q0()),
             v: DVector::zeros(nv),
@@ -199,7 +210,7 @@ impl Kinematics {
             dq: DVector::zeros(nv),
             q_old: DVector::zeros(model.nq()),
             zero: DVector::zeros(nv),
-            length_scale: model.length_scale(),
+            length_scale: l,
             correction: 0.0,
             vdot_before: DVector::zeros(nv),
             dt_before: 0.0,
@@ -215,6 +226,21 @@ impl Kinematics {
             chord: true,
             angle_rows: (0..m).map(|k| model.row_is_angle(k)).collect(),
             angular_velocities: (0..nv).map(|i| model.velocity_is_angular(i)).collect(),
+            row_units: (0..m)
+                .map(|k| if model.row_is_angle(k) { 1.0 } else { l })
+                .collect(),
+            velocity_units: (0..nv)
+                .map(|i| if model.velocity_is_angular(i) { 1.0 } else { l })
+                .collect(),
+            step_limits: (0..nv)
+                .map(|i| {
+                    if model.velocity_is_angular(i) {
+                        0.5
+                    } else {
+                        0.5 * l
+                    }
+                })
+                .collect(),
             singular: false,
             phi_at: DVector::zeros(m),
             phi_side: DVector::zeros(m),
@@ -247,16 +273,8 @@ impl Kinematics {
     /// Scale-free size of φ − target: length rows over the length scale, angle rows as they are.
     fn scaled_residual(&mut self, model: &dyn Model, targets: &DriveTargets) -> f64 {
         self.residual_into_step(model, targets);
-        let l = self.length_scale;
         // (Over the slice: the matrix iterator of a DVector costs more than the arithmetic.)
-        self.step
-            .as_slice()
-            .iter()
-            .zip(&self.angle_rows)
-            .fold(0.0f64, |r, (v, &angle)| {
-                let v = v.abs();
-                r.max(if angle { v } else { v / l })
-            })
+        max_over(self.step.as_slice(), &self.row_units)
     }
 
     fn factor(&mut self) -> Result<(), AssemblyFailure> {
@@ -555,18 +573,7 @@ impl Kinematics {
     /// The largest component of the step `dq` over its limit: 0.5 rad in any angle, half the
     /// length scale in any position.
     fn step_over_limit(&self) -> f64 {
-        let l = self.length_scale;
-        self.dq
-            .as_slice()
-            .iter()
-            .zip(&self.angular_velocities)
-            .fold(0.0f64, |b, (v, &angular)| {
-                b.max(if angular {
-                    v.abs() / 0.5
-                } else {
-                    v.abs() / (0.5 * l)
-                })
-            })
+        max_over(self.dq.as_slice(), &self.step_limits)
     }
 
     /// Brings `parts` of the constraint terms at `q` (with zero velocities) up to date.
@@ -740,7 +747,6 @@ impl Kinematics {
             self.octic = ([r1, r2], octic, apart);
         }
         let (w, apart_w) = (&self.octic.1, &self.octic.2);
-        let l = self.length_scale;
         let n = self.dq.len();
         let history = OcticHistory {
             q: &self.q.as_slice()[..n],
@@ -759,8 +765,7 @@ impl Kinematics {
         // only what compares greater, so that a NaN leaves them as `f64::max` would, at half its
         // instructions.)
         let (mut norm, mut apart) = (0.0f64, 0.0f64);
-        for ((d, off), &angular) in dq.iter().zip(offs.iter()).zip(&self.angular_velocities) {
-            let unit = if angular { 1.0 } else { l };
+        for ((d, off), &unit) in dq.iter().zip(offs.iter()).zip(&self.velocity_units) {
             let (d, off) = (d.abs() / unit, off.abs() / unit);
             if d > norm {
                 norm = d;
@@ -814,6 +819,19 @@ impl Kinematics {
                 })
             })
     }
+}
+
+/// The largest |xᵢ| / unitᵢ, from 0: by comparisons, which skip a NaN as `f64::max` does (the
+/// maximum starts at 0 and takes only what compares greater), at fewer instructions.
+fn max_over(x: &[f64], unit: &[f64]) -> f64 {
+    x.iter().zip(unit).fold(0.0f64, |m, (v, &u)| {
+        let v = v.abs() / u;
+        if v > m {
+            v
+        } else {
+            m
+        }
+    })
 }
 
 /// The values `predict_octic` combines, coordinate by coordinate: this sample's position,
@@ -929,7 +947,46 @@ fn hermite_weights<const M: usize>(nodes: &[f64]) -> [f64; M] {
 
 #[cfg(test)]
 mod tests {
-    use super::hermite_weights;
+    use super::{hermite_weights, max_over};
+
+    /// The norms by units are the norms by flags they replace, bit for bit: f64::max over the
+    /// entries as they are (angles) or over the length scale (lengths), NaN and signed zeros
+    /// among them.
+    #[test]
+    fn norms_by_units_are_the_norms_by_flags() {
+        let l = 0.37;
+        for seed in 0..50u32 {
+            let x: Vec<f64> = (0..11u32)
+                .map(|i| match (seed * 7 + i * 5) % 13 {
+                    0 => f64::NAN,
+                    1 => -0.0,
+                    2 => 0.0,
+                    k => ((seed * 11 + i * 3) as f64 * 0.77).sin() * 10f64.powi(k as i32 % 5 - 2),
+                })
+                .collect();
+            let angle: Vec<bool> = (0..11u32).map(|i| (seed + i) % 3 == 0).collect();
+            // As `scaled_residual` chose: the angle rows as they are, the others over l.
+            let units: Vec<f64> = angle.iter().map(|&a| if a { 1.0 } else { l }).collect();
+            let by_flags = x.iter().zip(&angle).fold(0.0f64, |r, (v, &a)| {
+                let v = v.abs();
+                r.max(if a { v } else { v / l })
+            });
+            assert_eq!(max_over(&x, &units).to_bits(), by_flags.to_bits());
+            // As `step_over_limit` chose: over 0.5, or over half of l.
+            let limits: Vec<f64> = angle
+                .iter()
+                .map(|&a| if a { 0.5 } else { 0.5 * l })
+                .collect();
+            let by_flags = x.iter().zip(&angle).fold(0.0f64, |b, (v, &a)| {
+                b.max(if a {
+                    v.abs() / 0.5
+                } else {
+                    v.abs() / (0.5 * l)
+                })
+            });
+            assert_eq!(max_over(&x, &limits).to_bits(), by_flags.to_bits());
+        }
+    }
 
     /// The eighth-order weights extrapolate every polynomial of degree 8 or less exactly: p(1)
     /// from p, p′, p″ at 0, −r₁, −(r₁ + r₂), for even and uneven steps; and not one of degree 9.
