@@ -188,7 +188,7 @@ fn orientation_in(
 ///
 /// Then, as in [`spectral_radius_below_one`], ρ(|GW|) ≤ maxₖ (|GW|x)ₖ/xₖ < 1. It needs neither
 /// the loads nor the gradients, and at the slider-crank's loads it nearly always holds from the
-/// last sample's x (callgrind, targets: 0.35k instructions a sample less than the test at the
+/// last sample's x (callgrind, targets: 0.37k instructions a sample less than the test at the
 /// loads, which it precedes). False when it does not hold, for the other laws, or without a vector of
 /// `size` entries: the test at the loads decides then.
 fn below_one_for_any_loads(
@@ -209,7 +209,12 @@ fn below_one_for_any_loads(
     };
     p.terms.iter().enumerate().all(|(k, term)| {
         let bound = match term.law {
-            LoadLaw::Journal { arm } => arm * crate::friction::norm2(c(k, 0), c(k, 1)),
+            // (The plain root: an overflow to ∞ only fails the bound, an underflow of terms far
+            // below x only makes a true bound smaller.)
+            LoadLaw::Journal { arm } => {
+                let (c0, c1) = (c(k, 0), c(k, 1));
+                arm * (c0 * c0 + c1 * c1).sqrt()
+            }
             LoadLaw::Guide {
                 mu,
                 reaction_arm: None,
