@@ -24,6 +24,10 @@ use nalgebra::{DMatrix, DVector};
 
 /// B = L W for the terms of `p` from W (n × t column-major) into `coupling`: term k's load row r
 /// at row `first_row[k] + r`, t entries each (the buffers keep their storage).
+///
+/// Column-group-major: each group of up to four columns is sliced out of W once and then runs
+/// over all the load rows (slicing the columns again for every row, with its bounds checks, was
+/// three quarters of the cost: callgrind, targets' slider-crank, 8 rows of 2 entries, 4 terms).
 pub(super) fn couplings(
     p: &Problem,
     w: &[f64],
@@ -32,43 +36,48 @@ pub(super) fn couplings(
 ) {
     let (n, t) = (p.b.len(), p.terms.len());
     first_row.clear();
-    let rows: usize = p.terms.iter().map(|t| t.law.load_dim()).sum();
+    let mut rows = 0;
+    for term in &p.terms {
+        first_row.push(rows);
+        rows += term.law.load_dim();
+    }
     // Every entry is written below.
     coupling.resize(rows * t, 0.0);
-    let w = &w[..n * t];
-    let mut row = 0;
-    for term in &p.terms {
-        first_row.push(row);
-        for l in term.geometry.load.iter().take(term.law.load_dim()) {
-            let b = &mut coupling[row * t..(row + 1) * t];
-            // Four columns at a time, then one (plain index steps: chunk iterators divided).
-            let mut j = 0;
-            while j + 4 <= t {
-                b[j..j + 4].copy_from_slice(&load_row_times::<4>(l, &w[j * n..], n));
-                j += 4;
-            }
-            while j < t {
-                b[j] = load_row_times::<1>(l, &w[j * n..], n)[0];
-                j += 1;
-            }
-            row += 1;
-        }
+    let (w, out) = (&w[..n * t], &mut coupling[..rows * t]);
+    let mut j = 0;
+    while j + 4 <= t {
+        columns_times::<4>(p, &w[j * n..], n, &mut out[j..], t);
+        j += 4;
+    }
+    match t - j {
+        1 => columns_times::<1>(p, &w[j * n..], n, &mut out[j..], t),
+        2 => columns_times::<2>(p, &w[j * n..], n, &mut out[j..], t),
+        3 => columns_times::<3>(p, &w[j * n..], n, &mut out[j..], t),
+        _ => {}
     }
 }
 
-/// l·W for the first `G` columns of `w` (n entries each), each summed in a register over the load
-/// row's entries in their order from +0.0 (callgrind: a third of the instructions of the sums
-/// into memory, a bounds check and a loop counter at every product).
+/// l·W for the `G` columns of `w` (n entries each) and every load row l of `p`'s terms, into the
+/// first `G` entries of each row of `out` (rows `stride` apart): each sum in a register over the
+/// load row's entries in their order from +0.0 (callgrind: a third of the instructions of the
+/// sums into memory, a bounds check and a loop counter at every product).
 #[inline(always)]
-fn load_row_times<const G: usize>(l: &[(usize, f64)], w: &[f64], n: usize) -> [f64; G] {
+fn columns_times<const G: usize>(p: &Problem, w: &[f64], n: usize, out: &mut [f64], stride: usize) {
     let cols: [&[f64]; G] = std::array::from_fn(|j| &w[j * n..(j + 1) * n]);
-    let mut s = [0.0; G];
-    for &(c, v) in l {
-        for (s, col) in s.iter_mut().zip(cols) {
-            *s += v * col[c];
+    let mut first = 0;
+    for term in &p.terms {
+        let dim = term.law.load_dim();
+        for (r, l) in term.geometry.load.iter().take(dim).enumerate() {
+            let mut s = [0.0; G];
+            for &(c, v) in l {
+                for (s, col) in s.iter_mut().zip(cols) {
+                    *s += v * col[c];
+                }
+            }
+            out[(first + r) * stride..][..G].copy_from_slice(&s);
         }
+        first += dim;
     }
-    s
 }
 
 /// I − ∇h B into `c` (column-major t × t for the t terms of `p`) at the loads of `evaluated` from the
@@ -419,7 +428,7 @@ mod tests {
     use crate::linalg::Factorization;
     use nalgebra::DVector;
 
-    /// B = L W summed four columns at a time and then one by one is the plain sum over the load
+    /// B = L W summed four columns at a time and then the rest together is the plain sum over the load
     /// rows' entries into zeroed rows, bit for bit, for 1 to 9 terms (whole and partial blocks).
     #[test]
     fn couplings_match_the_plain_sums() {
