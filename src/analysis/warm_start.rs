@@ -373,20 +373,21 @@ impl LoadHistory {
         };
         let nj = self.run.len();
         let p = &mut self.predicted;
-        p.magnitude.clear();
+        // Sized to the terms, not cleared: every entry the solve reads is written below (a term
+        // without history has its magnitude and single pass 0, and its loads are not read; a pair
+        // with it has coupling 0).
         p.magnitude.resize(nt, 0.0);
-        p.active.clear();
-        p.first.clear();
         p.first.resize(nt, 0.0);
-        p.coupling.clear();
         p.coupling.resize(nt * MAX_LOAD * nt, 0.0);
-        p.base.clear();
         p.base.resize(nt, [0.0; MAX_LOAD]);
+        p.active.clear();
         let l0 = lambda0.as_slice();
         for (k, t) in terms.iter().enumerate() {
             let count = p.count[k];
             p.active.push(count > 0);
+            p.first[k] = 0.0;
             if count == 0 {
+                p.magnitude[k] = 0.0;
                 continue;
             }
             // f̂ₖ extrapolated: the first guess.
@@ -441,6 +442,7 @@ impl LoadHistory {
                 for (j, (x, &(joint, sign))) in row.iter_mut().zip(&p.joint_sign).enumerate() {
                     let count = p.count[k].min(p.count[j]);
                     if count == 0 {
+                        *x = 0.0;
                         continue;
                     }
                     let sum: f64 = if count == HISTORY {
