@@ -665,13 +665,13 @@ impl Predicted {
                 if !active[k] {
                     continue;
                 }
-                // ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼ fⱼ, kept for the matrix.
+                // ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼ fⱼ, kept for the matrix (its first `dim` entries: the
+                // rest is read by nothing).
                 let dim = t.law.load_dim().min(MAX_LOAD);
-                let y = &mut load[k];
-                *y = base[k];
+                let (y, b) = (&mut load[k], &base[k]);
                 for r in 0..dim {
                     let c = &coupling[(k * MAX_LOAD + r) * nt..][..nt];
-                    let mut sum = y[r];
+                    let mut sum = b[r];
                     for j in 0..nt {
                         sum += c[j] * magnitude[j];
                     }
