@@ -13,17 +13,33 @@ use nalgebra::DVector;
 ///
 /// Everything that depends only on the pattern is made once and kept while the pattern stays:
 /// the compressed-column structure, where each triplet lands in it, the symbolic factorisation,
-/// the numeric factors' storage and the scratch memory. A factorisation then sums the triplets
-/// into place and runs faer's numeric LU; nothing is allocated (at thousands of unknowns the
+/// the numeric factors' storage and the scratch memory. A factorisation then runs faer's numeric
+/// LU on values summed into place; nothing is allocated (at thousands of unknowns the
 /// allocations, copies and clears of building all that afresh were a fifth of a sample).
+///
+/// While the pushed entries follow the kept pattern, each is summed into its compressed slot as
+/// it is pushed: the pattern check and the scatter are one pass over it, and the triplets' rows
+/// and columns are not stored (at 6003 unknowns, recording the triplets, comparing them with the
+/// pattern and scattering them were three passes of some 54 k entries, each larger than the
+/// first-level cache, at every factorisation). An entry that leaves the pattern turns the pushes
+/// back into plain triplets (the ones before it rebuilt from the pattern) and the next
+/// factorisation makes the structure afresh.
 pub struct SparseLu {
     n: usize,
+    /// The triplets' rows and columns, when they are not following the kept pattern (see
+    /// `following`).
     rows: Vec<usize>,
     cols: Vec<usize>,
+    /// Every pushed value, in push order.
     vals: Vec<f64>,
     /// The pattern's structure, or None before the first factorisation.
     structure: Option<Structure>,
-    /// The compressed-column values of the last factorised matrix.
+    /// Whether the entries pushed since the last [`SparseLu::clear`] are the first `cursor` of
+    /// the kept pattern, their values summed into `csc_vals` (`rows` and `cols` then empty).
+    following: bool,
+    cursor: usize,
+    /// The compressed-column values of the last factorised matrix (while `following`, the sums
+    /// of the entries pushed so far).
     csc_vals: Vec<f64>,
     numeric: NumericLu<usize, f64>,
     /// Whether `numeric` holds the factors of the last factorisation.
@@ -38,11 +54,11 @@ pub struct SparseLu {
 #[derive(Debug)]
 struct Structure {
     /// The triplets' (row, column) pairs in push order.
-    pattern: Vec<(usize, usize)>,
+    pattern: Vec<(u32, u32)>,
     /// Compressed columns of the pattern (duplicates merged).
     csc: SymbolicSparseColMat<usize>,
     /// Per triplet, its slot in the compressed values.
-    slot: Vec<usize>,
+    slot: Vec<u32>,
     symbolic: SymbolicLu<usize>,
 }
 
@@ -61,12 +77,17 @@ impl Clone for SparseLu {
     /// A copy with the same entries; the structure and factors are rebuilt at its first
     /// factorisation.
     fn clone(&self) -> Self {
-        Self {
+        let mut copy = Self {
             rows: self.rows.clone(),
             cols: self.cols.clone(),
             vals: self.vals.clone(),
             ..Self::new(self.n)
+        };
+        if self.following {
+            let s = self.structure.as_ref().expect("following a kept pattern");
+            copy.set_triplets(&s.pattern[..self.cursor]);
         }
+        copy
     }
 }
 
@@ -74,7 +95,8 @@ impl Structure {
     /// The structure of the triplets (`rows`, `cols`) of an n × n matrix, or None if faer cannot
     /// analyse it.
     fn new(n: usize, rows: &[usize], cols: &[usize]) -> Option<Self> {
-        if rows.iter().chain(cols).any(|&i| i >= n) {
+        // (Indices in u32 to halve the pattern's memory traffic.)
+        if rows.iter().chain(cols).any(|&i| i >= n) || u32::try_from(n).is_err() {
             return None;
         }
         // Triplets bucketed by column (a counting sort), then by row within each column.
@@ -96,7 +118,7 @@ impl Structure {
         }
         let mut col_ptr = vec![0usize; n + 1];
         let mut row_idx = Vec::with_capacity(rows.len());
-        let mut slot = vec![0usize; rows.len()];
+        let mut slot = vec![0u32; rows.len()];
         let mut last = None;
         for &k in &order {
             let (r, c) = (rows[k], cols[k]);
@@ -105,7 +127,7 @@ impl Structure {
                 col_ptr[c + 1] += 1;
                 last = Some((r, c));
             }
-            slot[k] = row_idx.len() - 1;
+            slot[k] = (row_idx.len() - 1) as u32;
         }
         for c in 0..n {
             col_ptr[c + 1] += col_ptr[c];
@@ -113,20 +135,15 @@ impl Structure {
         let csc = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         let symbolic = factorize_symbolic_lu(csc.as_ref(), Default::default()).ok()?;
         Some(Self {
-            pattern: rows.iter().copied().zip(cols.iter().copied()).collect(),
+            pattern: rows
+                .iter()
+                .zip(cols)
+                .map(|(&r, &c)| (r as u32, c as u32))
+                .collect(),
             csc,
             slot,
             symbolic,
         })
-    }
-
-    fn matches(&self, rows: &[usize], cols: &[usize]) -> bool {
-        self.pattern.len() == rows.len()
-            && self
-                .pattern
-                .iter()
-                .zip(rows.iter().zip(cols))
-                .all(|(&(r, c), (&r2, &c2))| r == r2 && c == c2)
     }
 }
 
@@ -139,6 +156,8 @@ impl SparseLu {
             cols: vec![],
             vals: vec![],
             structure: None,
+            following: false,
+            cursor: 0,
             csc_vals: vec![],
             numeric: NumericLu::new(),
             factored: false,
@@ -147,29 +166,68 @@ impl SparseLu {
         }
     }
 
-    /// Removes all entries, keeping the allocations and the symbolic factorisation.
+    /// Removes all entries, keeping the allocations and the symbolic factorisation; the next
+    /// entries are summed into place while they follow the kept pattern.
     pub fn clear(&mut self) {
         self.rows.clear();
         self.cols.clear();
         self.vals.clear();
+        self.cursor = 0;
+        self.following = self.structure.is_some();
+        if self.following {
+            self.csc_vals.fill(0.0);
+        }
     }
 
     /// Adds an entry (duplicates add up).
+    #[inline]
     pub fn push(&mut self, r: usize, c: usize, v: f64) {
+        self.vals.push(v);
+        if self.following {
+            let s = self.structure.as_ref().expect("following a kept pattern");
+            if s.pattern.get(self.cursor) == Some(&(r as u32, c as u32)) {
+                // Summed in push order from zero, as a fresh structure sums the triplets.
+                self.csc_vals[s.slot[self.cursor] as usize] += v;
+                self.cursor += 1;
+                return;
+            }
+            self.leave_pattern();
+        }
         self.rows.push(r);
         self.cols.push(c);
-        self.vals.push(v);
+    }
+
+    /// The entries pushed so far as plain triplets: the first `cursor` of the pattern.
+    #[cold]
+    fn leave_pattern(&mut self) {
+        let s = self.structure.take().expect("following a kept pattern");
+        self.set_triplets(&s.pattern[..self.cursor]);
+        self.structure = Some(s);
+        self.following = false;
+    }
+
+    /// `rows` and `cols` from (row, column) pairs.
+    fn set_triplets(&mut self, pairs: &[(u32, u32)]) {
+        self.rows.clear();
+        self.cols.clear();
+        self.rows.extend(pairs.iter().map(|&(r, _)| r as usize));
+        self.cols.extend(pairs.iter().map(|&(_, c)| c as usize));
     }
 
     /// Factorises the pushed entries; false if the matrix is singular.
     pub fn factor(&mut self) -> bool {
         self.factored = false;
         self.pivot_ratio = 0.0;
-        let same = self
-            .structure
-            .as_ref()
-            .is_some_and(|s| s.matches(&self.rows, &self.cols));
+        let same = self.following
+            && self
+                .structure
+                .as_ref()
+                .is_some_and(|s| s.pattern.len() == self.cursor);
         if !same {
+            if self.following {
+                // A prefix of the pattern: fewer entries than it has.
+                self.leave_pattern();
+            }
             self.structure = Structure::new(self.n, &self.rows, &self.cols);
             let Some(s) = &self.structure else {
                 return false;
@@ -181,12 +239,17 @@ impl SparseLu {
                 s.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
             ]);
             self.scratch = MemBuffer::new(need);
+            for (&k, &v) in s.slot.iter().zip(&self.vals) {
+                self.csc_vals[k as usize] += v;
+            }
+            // The values are in place: until the next `clear`, the pushes so far are the
+            // pattern's (a second `factor` factorises the same matrix).
+            self.rows.clear();
+            self.cols.clear();
+            self.following = true;
+            self.cursor = s.pattern.len();
         }
         let s = self.structure.as_ref().expect("built above");
-        self.csc_vals.fill(0.0);
-        for (&k, &v) in s.slot.iter().zip(&self.vals) {
-            self.csc_vals[k] += v;
-        }
         let mat = SparseColMatRef::new(s.csc.as_ref(), &self.csc_vals);
         let stack = MemStack::new(&mut self.scratch);
         let ok = s
@@ -210,7 +273,8 @@ impl SparseLu {
         } else {
             lu.solve_in_place_with_conj(Conj::No, m, Par::Seq, stack);
         }
-        if !x.iter().all(|v| v.is_finite()) {
+        // Over the slice: nalgebra's iterator took four times the instructions an entry.
+        if !x.as_slice().iter().all(|v| v.is_finite()) {
             x.fill(f64::NAN);
         }
     }
@@ -256,6 +320,62 @@ mod tests {
             let mut bt = a.transpose() * &x;
             lu.solve(&mut bt, true);
             assert!((bt - &x).amax() < 1e-12);
+        }
+    }
+
+    /// Entries summed into the kept pattern as they are pushed give the factors a fresh structure
+    /// gives, bit for bit: the same pattern again, one that leaves it half-way (an entry moved),
+    /// one that stops short of it (a prefix), a clone taken while following it, and a second
+    /// factorisation without new entries.
+    #[test]
+    fn entries_summed_into_the_kept_pattern_match_a_fresh_structure() {
+        let base = [
+            (0, 0, 4.0),
+            (1, 1, 3.0),
+            (2, 2, 2.0),
+            (3, 3, 5.0),
+            (4, 4, 1.5),
+            (0, 4, 1.0),
+            (4, 0, -1.0),
+            (2, 1, 0.5),
+            (1, 1, 0.125),
+            (3, 2, 0.25),
+        ];
+        let solved = |lu: &mut SparseLu| {
+            assert!(lu.factor());
+            let mut x = DVector::from_vec(vec![1.0, -2.0, 3.0, 0.5, 4.0]);
+            lu.solve(&mut x, false);
+            let mut y = DVector::from_vec(vec![0.3, 2.0, -1.0, 0.25, 1.0]);
+            lu.solve(&mut y, true);
+            x.iter()
+                .chain(y.iter())
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        };
+        let fresh = |entries: &[(usize, usize, f64)]| {
+            let mut lu = SparseLu::new(5);
+            for &(r, c, v) in entries {
+                lu.push(r, c, v);
+            }
+            solved(&mut lu)
+        };
+        let scaled: Vec<_> = base
+            .iter()
+            .map(|&(r, c, v)| (r, c, v * 1.7 - 0.1))
+            .collect();
+        let mut moved = scaled.clone();
+        moved[6] = (4, 1, -1.0);
+        let prefix = &scaled[..8];
+        let mut lu = SparseLu::new(5);
+        for entries in [&base[..], &scaled, &moved, &scaled, prefix, &scaled] {
+            lu.clear();
+            for &(r, c, v) in entries {
+                lu.push(r, c, v);
+            }
+            let copy = lu.clone();
+            assert_eq!(solved(&mut lu), fresh(entries), "{entries:?}");
+            assert_eq!(solved(&mut lu), fresh(entries), "factorised again");
+            assert_eq!(solved(&mut { copy }), fresh(entries), "a clone");
         }
     }
 
