@@ -189,9 +189,15 @@ impl<'s> Analysis<'s> {
     /// time with [`Self::sample`]). One per thread: a sweep shares the scene, not the workspace.
     pub fn new(scene: &'s Scene) -> Self {
         let model = scene.model.as_ref();
+        let mut kin = Kinematics::new(model);
+        // φ_q's pattern was analysed by the scene's degrees-of-freedom check (large mechanisms):
+        // the first sample's factorisation starts from that structure.
+        if let Some(pattern) = &scene.jacobian_pattern {
+            kin.lu.adopt_pattern(pattern);
+        }
         Self {
             scene,
-            kin: Kinematics::new(model),
+            kin,
             solver: solve::Workspace::new(model.nv()),
             history: LoadHistory::new(scene.mechanism.joints.len()),
             last_solved: None,

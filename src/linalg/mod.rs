@@ -10,7 +10,7 @@ mod tree;
 
 pub use dense::Lu;
 pub use small::{solve_equilibrated, solve_small, solve_small_equilibrated, SMALL_SOLVE_MAX};
-pub use sparse::SparseLu;
+pub use sparse::{Pattern, SparseLu};
 pub use tree::TreeLu;
 
 use crate::constraints::Jacobian;
@@ -67,6 +67,22 @@ impl Factorization {
                 lu.factor()
             }
             Factorization::Tree(lu) => !transpose && lu.factor(jac),
+        }
+    }
+
+    /// The sparse LU's structure of the last factorised pattern ([`SparseLu::pattern`]), if this
+    /// is a sparse factorisation that has one.
+    pub fn sparse_pattern(&self) -> Option<Pattern> {
+        match self {
+            Factorization::Sparse(lu) => lu.pattern(),
+            _ => None,
+        }
+    }
+
+    /// Starts a sparse factorisation from `pattern` ([`SparseLu::adopt`]); nothing otherwise.
+    pub fn adopt_pattern(&mut self, pattern: &Pattern) {
+        if let Factorization::Sparse(lu) = self {
+            lu.adopt(pattern);
         }
     }
 

@@ -7,6 +7,7 @@ use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, Symbolic
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Par};
 use nalgebra::DVector;
+use std::sync::Arc;
 
 /// A sparse LU (faer) of a square matrix given as triplets: [`SparseLu::clear`], then
 /// [`SparseLu::push`] every entry, then factorise and solve.
@@ -32,8 +33,9 @@ pub struct SparseLu {
     cols: Vec<usize>,
     /// Every pushed value, in push order.
     vals: Vec<f64>,
-    /// The pattern's structure, or None before the first factorisation.
-    structure: Option<Structure>,
+    /// The pattern's structure, or None before the first factorisation (shared with the
+    /// [`Pattern`]s taken from it).
+    structure: Option<Arc<Structure>>,
     /// Whether the entries pushed since the last [`SparseLu::clear`] are the first `cursor` of
     /// the kept pattern, their values summed into `csc_vals` (`rows` and `cols` then empty).
     following: bool,
@@ -49,6 +51,14 @@ pub struct SparseLu {
     /// 1 after a successful factorisation, 0 after a failed one.
     pub pivot_ratio: f64,
 }
+
+/// The structure a [`SparseLu`] made for a pattern of triplets (the symbolic factorisation with
+/// it), to start another one of the same size from ([`SparseLu::adopt`]): a scene's check of its
+/// φ_q at the URDF configuration leaves it to the analyses, whose kinematics factorise the same
+/// pattern (at 6003 unknowns the symbolic analysis costs about as much as ten numeric
+/// factorisations).
+#[derive(Debug, Clone)]
+pub struct Pattern(Arc<Structure>);
 
 /// What a pattern of triplets fixes.
 #[derive(Debug)]
@@ -206,6 +216,35 @@ impl SparseLu {
         self.following = false;
     }
 
+    /// The structure of the last factorised pattern, if any.
+    pub fn pattern(&self) -> Option<Pattern> {
+        self.structure.clone().map(Pattern)
+    }
+
+    /// Starts from `pattern` (made by an LU of the same size): a factorisation of entries that
+    /// follow it needs no symbolic analysis. Clears the entries and the factors.
+    pub fn adopt(&mut self, pattern: &Pattern) {
+        if pattern.0.csc.nrows() != self.n {
+            return;
+        }
+        self.keep(pattern.0.clone());
+        self.factored = false;
+        self.pivot_ratio = 0.0;
+        self.clear();
+    }
+
+    /// Keeps `s` as the pattern's structure, with values and scratch sized for it.
+    fn keep(&mut self, s: Arc<Structure>) {
+        self.csc_vals = vec![0.0; s.csc.row_idx().len()];
+        let need = StackReq::any_of(&[
+            s.symbolic
+                .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
+            s.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        self.scratch = MemBuffer::new(need);
+        self.structure = Some(s);
+    }
+
     /// `rows` and `cols` from (row, column) pairs.
     fn set_triplets(&mut self, pairs: &[(u32, u32)]) {
         self.rows.clear();
@@ -228,17 +267,12 @@ impl SparseLu {
                 // A prefix of the pattern: fewer entries than it has.
                 self.leave_pattern();
             }
-            self.structure = Structure::new(self.n, &self.rows, &self.cols);
-            let Some(s) = &self.structure else {
+            let Some(s) = Structure::new(self.n, &self.rows, &self.cols) else {
+                self.structure = None;
                 return false;
             };
-            self.csc_vals = vec![0.0; s.csc.row_idx().len()];
-            let need = StackReq::any_of(&[
-                s.symbolic
-                    .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
-                s.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-            ]);
-            self.scratch = MemBuffer::new(need);
+            self.keep(Arc::new(s));
+            let s = self.structure.as_ref().expect("kept");
             for (&k, &v) in s.slot.iter().zip(&self.vals) {
                 self.csc_vals[k as usize] += v;
             }
@@ -377,6 +411,47 @@ mod tests {
             assert_eq!(solved(&mut lu), fresh(entries), "factorised again");
             assert_eq!(solved(&mut { copy }), fresh(entries), "a clone");
         }
+    }
+
+    /// An LU started from another's pattern factorises entries that follow it without a
+    /// symbolic analysis of its own (the structure stays the shared one) and gives the factors a
+    /// fresh one gives, bit for bit; one of another size does not take it, and another pattern
+    /// is analysed afresh.
+    #[test]
+    fn an_adopted_pattern_is_reused_and_gives_the_same_factors() {
+        let entries = [
+            (0, 0, 4.0),
+            (1, 1, 3.0),
+            (2, 2, 2.0),
+            (0, 2, 1.0),
+            (2, 0, -1.5),
+        ];
+        let solve = |lu: &mut SparseLu, scale: f64| {
+            lu.clear();
+            for &(r, c, v) in &entries {
+                lu.push(r, c, v * scale);
+            }
+            assert!(lu.factor());
+            let mut x = DVector::from_vec(vec![1.0, -2.0, 3.0]);
+            lu.solve(&mut x, true);
+            x.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        };
+        let mut first = SparseLu::new(3);
+        solve(&mut first, 1.0);
+        let pattern = first.pattern().unwrap();
+        let mut adopted = SparseLu::new(3);
+        adopted.adopt(&pattern);
+        assert_eq!(solve(&mut adopted, 0.7), solve(&mut SparseLu::new(3), 0.7));
+        assert!(Arc::ptr_eq(&adopted.pattern().unwrap().0, &pattern.0));
+        let mut other_size = SparseLu::new(4);
+        other_size.adopt(&pattern);
+        assert!(other_size.pattern().is_none());
+        adopted.clear();
+        adopted.push(0, 0, 1.0);
+        adopted.push(1, 1, 1.0);
+        adopted.push(2, 2, 1.0);
+        assert!(adopted.factor());
+        assert!(!Arc::ptr_eq(&adopted.pattern().unwrap().0, &pattern.0));
     }
 
     /// Duplicates add up, a new pattern rebuilds the structure (the triplets in another order

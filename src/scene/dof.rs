@@ -42,8 +42,10 @@ pub fn count_dof(model: &dyn Model) -> DofCount {
 /// The counts of a large model with its drivers, without a singular value decomposition: when the
 /// joint and driver equations are as many as the coordinates and the sparse LU of φ_q at the URDF
 /// configuration succeeds, φ_q is regular, so the joints' equations are independent and leave one
-/// freedom per driver. None when that cannot be shown (then [`count_dof`] decides).
-pub fn count_dof_square(model: &dyn Model) -> Option<DofCount> {
+/// freedom per driver. None when that cannot be shown (then [`count_dof`] decides). With the count,
+/// the sparse LU's structure of φ_q's pattern (when it is sparse), which the analyses' kinematics
+/// start from rather than analysing the same pattern again ([`crate::linalg::SparseLu::adopt`]).
+pub fn count_dof_square(model: &dyn Model) -> Option<(DofCount, Option<crate::linalg::Pattern>)> {
     let (m, n, d) = (model.m(), model.nv(), model.drivers().len());
     if m != n {
         return None;
@@ -51,13 +53,14 @@ pub fn count_dof_square(model: &dyn Model) -> Option<DofCount> {
     let mut eval = ConstraintEval::new(m, n);
     model.eval(&model.q0(), &vec![0.0; n], &mut eval);
     let mut lu = crate::linalg::Factorization::for_size(n);
-    lu.factor_jacobian(&eval.jac, false).then_some(DofCount {
+    let count = lu.factor_jacobian(&eval.jac, false).then_some(DofCount {
         coordinates: n,
         equations: m - d,
         rank: m - d,
         dof: d,
         redundant: 0,
-    })
+    })?;
+    Some((count, lu.sparse_pattern()))
 }
 
 /// Numerical rank by singular values.

@@ -82,6 +82,10 @@ pub struct Scene {
     pub warnings: Vec<Warning>,
     /// Degrees of freedom and redundancy of the model without drivers.
     pub dof: DofCount,
+    /// The sparse LU's structure of φ_q's pattern made by the degrees-of-freedom check (large
+    /// mechanisms), which each analysis's kinematics start from instead of analysing the same
+    /// pattern again at the first sample.
+    pub jacobian_pattern: Option<crate::linalg::Pattern>,
 }
 
 impl Scene {
@@ -165,11 +169,11 @@ impl Scene {
             Some(frame) => Box::new(planar::build(&mechanism, frame, &schedule.joints)),
             None => Box::new(spatial_model(&mechanism, &schedule.joints, &derived)),
         };
-        let dof = match (model.nv() > crate::linalg::DENSE_MAX)
+        let (dof, jacobian_pattern) = match (model.nv() > crate::linalg::DENSE_MAX)
             .then(|| dof::count_dof_square(model.as_ref()))
         {
-            Some(Some(d)) => d,
-            _ => count_dof(free.as_ref()),
+            Some(Some((d, pattern))) => (d, pattern),
+            _ => (count_dof(free.as_ref()), None),
         };
         dof.check_drives(&mechanism, &schedule.joints, scenario)?;
         let mut warnings = Vec::new();
@@ -223,6 +227,7 @@ impl Scene {
             friction,
             warnings,
             dof,
+            jacobian_pattern,
         })
     }
 
