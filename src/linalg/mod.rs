@@ -52,8 +52,7 @@ impl Factorization {
                     lu.factor_jacobian(jac)
                 }
             }
-            Factorization::Sparse(lu) => {
-                lu.clear();
+            Factorization::Sparse(lu) => lu.factor_with(|lu| {
                 for r in 0..jac.nrows() {
                     let (cols, vals) = jac.row(r);
                     for (&c, &v) in cols.iter().zip(vals) {
@@ -64,8 +63,7 @@ impl Factorization {
                         }
                     }
                 }
-                lu.factor()
-            }
+            }),
             Factorization::Tree(lu) => !transpose && lu.factor(jac),
         }
     }

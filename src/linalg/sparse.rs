@@ -31,8 +31,14 @@ pub struct SparseLu {
     /// `following`).
     rows: Vec<usize>,
     cols: Vec<usize>,
-    /// Every pushed value, in push order.
+    /// Every pushed value, in push order (while following the pattern only when `keep_values`).
     vals: Vec<f64>,
+    /// Whether the pushes keep their values ([`SparseLu::factor_with`] does not while they follow
+    /// the pattern, and calls its filling again to record them if they leave it).
+    keep_values: bool,
+    /// Set when an entry left the pattern in a push that keeps no values: the entries are lost
+    /// (and the rest ignored) until [`SparseLu::factor_with`] fills again.
+    lost: bool,
     /// The pattern's structure, or None before the first factorisation (shared with the
     /// [`Pattern`]s taken from it).
     structure: Option<Arc<Structure>>,
@@ -84,18 +90,22 @@ impl std::fmt::Debug for SparseLu {
 }
 
 impl Clone for SparseLu {
-    /// A copy with the same entries; the structure and factors are rebuilt at its first
+    /// A copy with the same entries and structure; its factors are made at its first
     /// factorisation.
     fn clone(&self) -> Self {
         let mut copy = Self {
             rows: self.rows.clone(),
             cols: self.cols.clone(),
             vals: self.vals.clone(),
+            following: self.following,
+            keep_values: self.keep_values,
+            lost: self.lost,
+            cursor: self.cursor,
             ..Self::new(self.n)
         };
-        if self.following {
-            let s = self.structure.as_ref().expect("following a kept pattern");
-            copy.set_triplets(&s.pattern[..self.cursor]);
+        if let Some(s) = &self.structure {
+            copy.keep(s.clone());
+            copy.csc_vals.copy_from_slice(&self.csc_vals);
         }
         copy
     }
@@ -167,6 +177,8 @@ impl SparseLu {
             vals: vec![],
             structure: None,
             following: false,
+            keep_values: true,
+            lost: false,
             cursor: 0,
             csc_vals: vec![],
             numeric: NumericLu::new(),
@@ -183,33 +195,70 @@ impl SparseLu {
         self.cols.clear();
         self.vals.clear();
         self.cursor = 0;
+        self.lost = false;
         self.following = self.structure.is_some();
         if self.following {
             self.csc_vals.fill(0.0);
         }
     }
 
-    /// Adds an entry (duplicates add up).
-    #[inline]
+    /// Adds an entry (duplicates add up). Always inlined: called through the filling closure of
+    /// [`SparseLu::factor_with`] it was otherwise a call per entry.
+    #[inline(always)]
     pub fn push(&mut self, r: usize, c: usize, v: f64) {
-        self.vals.push(v);
         if self.following {
             let s = self.structure.as_ref().expect("following a kept pattern");
             if s.pattern.get(self.cursor) == Some(&(r as u32, c as u32)) {
                 // Summed in push order from zero, as a fresh structure sums the triplets.
                 self.csc_vals[s.slot[self.cursor] as usize] += v;
                 self.cursor += 1;
+                if self.keep_values {
+                    self.vals.push(v);
+                }
+                return;
+            }
+            if !self.keep_values {
+                self.following = false;
+                self.lost = true;
                 return;
             }
             self.leave_pattern();
         }
+        if self.lost {
+            return;
+        }
         self.rows.push(r);
         self.cols.push(c);
+        self.vals.push(v);
+    }
+
+    /// Factorises the matrix whose entries `fill` pushes, as [`SparseLu::clear`], the pushes and
+    /// [`SparseLu::factor`] do; false if it is singular. While the entries follow the kept
+    /// pattern their values are only summed into place (not also stored in push order, a stream
+    /// of the pattern's length at every factorisation); if they leave it (or stop short of it),
+    /// `fill` runs again to record them as triplets for a new structure.
+    pub fn factor_with(&mut self, fill: impl Fn(&mut Self)) -> bool {
+        self.keep_values = false;
+        self.clear();
+        fill(self);
+        let complete = !self.lost
+            && (!self.following
+                || self
+                    .structure
+                    .as_ref()
+                    .is_some_and(|s| s.pattern.len() == self.cursor));
+        self.keep_values = true;
+        if !complete {
+            self.clear();
+            fill(self);
+        }
+        self.factor()
     }
 
     /// The entries pushed so far as plain triplets: the first `cursor` of the pattern.
     #[cold]
     fn leave_pattern(&mut self) {
+        debug_assert!(self.keep_values && self.vals.len() == self.cursor);
         let s = self.structure.take().expect("following a kept pattern");
         self.set_triplets(&s.pattern[..self.cursor]);
         self.structure = Some(s);
@@ -409,6 +458,19 @@ mod tests {
             let copy = lu.clone();
             assert_eq!(solved(&mut lu), fresh(entries), "{entries:?}");
             assert_eq!(solved(&mut lu), fresh(entries), "factorised again");
+            assert_eq!(solved(&mut { copy }), fresh(entries), "a clone");
+        }
+        // The same through `factor_with`, whose first filling keeps no values.
+        let mut lu = SparseLu::new(5);
+        for entries in [&base[..], &scaled, &moved, &scaled, prefix, &scaled] {
+            let fill = |lu: &mut SparseLu| {
+                for &(r, c, v) in entries {
+                    lu.push(r, c, v);
+                }
+            };
+            assert!(lu.factor_with(fill));
+            let copy = lu.clone();
+            assert_eq!(solved(&mut lu), fresh(entries), "{entries:?}");
             assert_eq!(solved(&mut { copy }), fresh(entries), "a clone");
         }
     }

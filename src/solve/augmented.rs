@@ -74,8 +74,7 @@ pub fn assemble(
         }
         // φ_q's tree elimination does not apply to the augmented matrix.
         Factorization::Tree(_) => false,
-        Factorization::Sparse(lu) => {
-            lu.clear();
+        Factorization::Sparse(lu) => lu.factor_with(|lu| {
             for r in 0..p.jac.nrows() {
                 let (cols, vals) = p.jac.row(r);
                 for (&c, &v) in cols.iter().zip(vals) {
@@ -107,7 +106,6 @@ pub fn assemble(
                     }
                 }
             }
-            lu.factor()
-        }
+        }),
     }
 }
