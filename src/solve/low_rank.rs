@@ -68,10 +68,10 @@ impl LowRank {
             self.y = DVector::zeros(n);
             self.z = DVector::zeros(t);
         }
-        // Room for every entry of G, so that the iterations do not allocate.
-        let entries = p.terms.iter().flat_map(|t| &t.geometry.load).map(Vec::len);
-        self.g.clear();
-        self.g.reserve(entries.sum());
+        // G's storage is not sized here: `factor` extends it, growing it (amortized) only when a
+        // sample's terms have more entries than any before, so that the iterations of a sample
+        // whose terms have been factored once do not allocate. (Summing the terms' load lengths
+        // to reserve them was 0.1k instructions a sample on the targets' slider-crank.)
         solve_directions(p, jlu, &mut self.y, self.w.as_mut_slice());
     }
 
