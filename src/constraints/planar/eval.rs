@@ -465,11 +465,20 @@ impl Model for PlanarModel {
         // so that the hot loop only overwrites values; pushing them one at a time, or copying them
         // in from an array, was most of this function's cost).
         let bodies = pj.child.is_some() as usize + pj.parent.is_some() as usize;
+        // The axis in the plane and the child's joint point, for a prismatic direction and a
+        // guide's load: computed once for both (each took a rotation look-up and a product).
+        let guide = matches!(law, LoadLaw::Guide { .. });
+        let (u, p) = if pj.kind == JointKind::Prismatic || guide {
+            (
+                Self::rotation_at(pj.parent, q, eval) * pj.u,
+                self.point_at(pj.child, pj.sc, q, eval),
+            )
+        } else {
+            (Vector2::zeros(), Vector2::zeros())
+        };
         // Unit friction on the child along/about the axis, and its reaction on the parent.
         match pj.kind {
             JointKind::Prismatic => {
-                let u = Self::rotation_at(pj.parent, q, eval) * pj.u;
-                let p = self.point_at(pj.child, pj.sc, q, eval);
                 let dir = entries(&mut out.dir, 3 * bodies);
                 let mut at = 0;
                 for (body, f) in [(pj.child, u), (pj.parent, -u)] {
@@ -508,13 +517,14 @@ impl Model for PlanarModel {
             LoadLaw::Guide { .. } => {
                 // `reaction_map`'s columns, one row at a time (no matrix: this is half the cost
                 // of a guide's geometry), projected on the normal.
-                let reacting = Self::reacting_body(pj);
-                let p = self.point_at(pj.child, pj.sc, q, eval);
-                let normal = perp(Self::rotation_at(pj.parent, q, eval) * pj.u);
+                // (The arm from the reacting body to the joint point is the same for every row.)
+                let reacting = Self::reacting_body(pj).map(|(body, sign)| {
+                    (body, sign, p - Vector2::new(q[3 * body], q[3 * body + 1]))
+                });
+                let normal = perp(u);
                 for (k, c) in pj.rows.range().enumerate() {
                     let [w0, w1, w2] = match reacting {
-                        Some((body, sign)) => {
-                            let d = p - Vector2::new(q[3 * body], q[3 * body + 1]);
+                        Some((body, sign, d)) => {
                             let g = body_entries(&eval.jac, c, body);
                             let (fx, fy, mz) = (-g[0], -g[1], -g[2]);
                             [
