@@ -252,11 +252,12 @@ impl<'s> Analysis<'s> {
             (&mut t.acceleration, &s.acceleration),
         ] {
             // Over the storage when the length is the same (every sample but the first):
-            // `clone_from` truncates and extends.
-            if to.len() == from.len() {
-                to.copy_from_slice(from);
-            } else {
-                to.clone_from(from);
+            // `clone_from` truncates and extends. One drive (the usual case) by assignment: a
+            // `copy_from_slice` of one entry is a call to `memcpy`, 20 instructions each.
+            match (to.as_mut_slice(), from.as_slice()) {
+                ([t], [f]) => *t = *f,
+                (t, f) if t.len() == f.len() => t.copy_from_slice(f),
+                _ => to.clone_from(from),
             }
         }
     }
