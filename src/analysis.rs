@@ -326,13 +326,21 @@ impl<'s> Analysis<'s> {
             .solve_position(model, &reference)
             .map_err(|f| self.no_assembly(k, f, first))?;
         self.set_targets(k);
-        let to = self.targets.position.clone();
-        self.continue_drives(&from, &to)
-            .map_err(|f| self.no_assembly(k, f, false))?;
-        // Exactly at the targets (the last step ends there up to rounding).
-        self.kin
-            .solve_position(model, &self.targets)
-            .map_err(|f| self.no_assembly(k, f, false))?;
+        // Drives already at the targets (a first sample at the URDF values, the usual start of a
+        // schedule): the reference assembly is the sample's. A continuation of no length and a
+        // solve at the same targets would start at its converged configuration and leave it as
+        // it is (a Newton solve takes no step there), so they are not run: on the targets'
+        // slider-crank they were 10k instructions of each run's first sample.
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        if !same(&from, &self.targets.position) {
+            let to = self.targets.position.clone();
+            self.continue_drives(&from, &to)
+                .map_err(|f| self.no_assembly(k, f, false))?;
+            // Exactly at the targets (the last step ends there up to rounding).
+            self.kin
+                .solve_position(model, &self.targets)
+                .map_err(|f| self.no_assembly(k, f, false))?;
+        }
         self.scratch.from = from;
         Ok(())
     }
