@@ -56,6 +56,18 @@ pub struct LowRank {
     cap: Option<Lu>,
     y: DVector<f64>,
     z: DVector<f64>,
+    /// W, the capacitance's LU and z of the shape before the current one: a sample with a joint
+    /// at rest solves its friction ranges with one term more and the next sample goes back, which
+    /// reallocated the three (eight allocations) each way.
+    spare: Option<TermSized>,
+}
+
+/// The parts of [`LowRank`] whose size is the number of terms.
+#[derive(Debug, Clone)]
+struct TermSized {
+    w: DMatrix<f64>,
+    cap: Option<Lu>,
+    z: DVector<f64>,
 }
 
 impl LowRank {
@@ -63,10 +75,23 @@ impl LowRank {
     pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
         let (n, t) = (p.b.len(), p.terms.len());
         if self.w.shape() != (n, t) {
-            self.w = DMatrix::zeros(n, t);
-            self.cap = Some(Lu::new(t));
-            self.y = DVector::zeros(n);
-            self.z = DVector::zeros(t);
+            // The storage of the last other shape back when it is this one, else new; the current
+            // one kept as the spare (every value is written before it is read).
+            let mut other = match self.spare.take() {
+                Some(s) if s.w.shape() == (n, t) => s,
+                _ => TermSized {
+                    w: DMatrix::zeros(n, t),
+                    cap: Some(Lu::new(t)),
+                    z: DVector::zeros(t),
+                },
+            };
+            std::mem::swap(&mut self.w, &mut other.w);
+            std::mem::swap(&mut self.cap, &mut other.cap);
+            std::mem::swap(&mut self.z, &mut other.z);
+            self.spare = Some(other);
+            if self.y.len() != n {
+                self.y = DVector::zeros(n);
+            }
         }
         // G's storage is not sized here: `factor` extends it, growing it (amortized) only when a
         // sample's terms have more entries than any before, so that the iterations of a sample
