@@ -139,7 +139,8 @@ impl Equations {
         // Over the slice: nalgebra's indexing costs several times as much.
         let b = b.as_mut_slice();
         *friction_in_b = false;
-        resting.clear();
+        // (The last sample's resting terms join the spares, with their storage.)
+        spare_terms.append(resting);
         // (A failed sample loses its terms: then none holds a fixed geometry.)
         holds_fixed.truncate(terms.len());
         holds_fixed.resize(terms.len(), false);
@@ -222,12 +223,17 @@ impl Equations {
                     e.1 *= s;
                 }
             } else if at_rest && f.law.is_some() {
-                resting.push(FrictionTerm {
+                // Over a spare term's storage (a clone of `unit` was four allocations).
+                let mut rest = spare_terms.pop().unwrap_or_else(|| FrictionTerm {
                     joint: j,
-                    geometry: unit.clone(),
+                    geometry: FrictionGeometry::default(),
                     law,
                     constant: f.constant,
                 });
+                (rest.joint, rest.law, rest.constant) = (j, law, f.constant);
+                rest.geometry.dir.clone_from(&unit.dir);
+                rest.geometry.load.clone_from(&unit.load);
+                resting.push(rest);
             }
         }
         // (Asked first: a drain of nothing still costs its setup and its drop.)
