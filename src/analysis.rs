@@ -330,7 +330,9 @@ impl<'s> Analysis<'s> {
         // schedule): the reference assembly is the sample's. A continuation of no length and a
         // solve at the same targets would start at its converged configuration and leave it as
         // it is (a Newton solve takes no step there), so they are not run: on the targets'
-        // slider-crank they were 10k instructions of each run's first sample.
+        // slider-crank they were 10k instructions of each run's first sample. (Only a reference
+        // solve that ended loosely converged, at its iteration limit within 1e3 times the
+        // tolerance, would have been iterated on by them.)
         let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
         if !same(&from, &self.targets.position) {
             let to = self.targets.position.clone();
