@@ -258,11 +258,12 @@ impl<'s> Analysis<'s> {
             (&mut t.acceleration, &s.acceleration),
         ] {
             // Over the storage when the length is the same (every sample but the first):
-            // `clone_from` truncates and extends.
-            if to.len() == from.len() {
-                to.copy_from_slice(from);
-            } else {
-                to.clone_from(from);
+            // `clone_from` truncates and extends. One drive (the usual case) by assignment: a
+            // `copy_from_slice` of one entry is a call to `memcpy`, 20 instructions each.
+            match (to.as_mut_slice(), from.as_slice()) {
+                ([t], [f]) => *t = *f,
+                (t, f) if t.len() == f.len() => t.copy_from_slice(f),
+                _ => to.clone_from(from),
             }
         }
     }
@@ -331,13 +332,23 @@ impl<'s> Analysis<'s> {
             .solve_position(model, &reference)
             .map_err(|f| self.no_assembly(k, f, first))?;
         self.set_targets(k);
-        let to = self.targets.position.clone();
-        self.continue_drives(&from, &to)
-            .map_err(|f| self.no_assembly(k, f, false))?;
-        // Exactly at the targets (the last step ends there up to rounding).
-        self.kin
-            .solve_position(model, &self.targets)
-            .map_err(|f| self.no_assembly(k, f, false))?;
+        // Drives already at the targets (a first sample at the URDF values, the usual start of a
+        // schedule): the reference assembly is the sample's. A continuation of no length and a
+        // solve at the same targets would start at its converged configuration and leave it as
+        // it is (a Newton solve takes no step there), so they are not run: on the targets'
+        // slider-crank they were 10k instructions of each run's first sample. (Only a reference
+        // solve that ended loosely converged, at its iteration limit within 1e3 times the
+        // tolerance, would have been iterated on by them.)
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        if !same(&from, &self.targets.position) {
+            let to = self.targets.position.clone();
+            self.continue_drives(&from, &to)
+                .map_err(|f| self.no_assembly(k, f, false))?;
+            // Exactly at the targets (the last step ends there up to rounding).
+            self.kin
+                .solve_position(model, &self.targets)
+                .map_err(|f| self.no_assembly(k, f, false))?;
+        }
         self.scratch.from = from;
         Ok(())
     }
