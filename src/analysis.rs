@@ -328,7 +328,8 @@ impl<'s> Analysis<'s> {
             acceleration: vec![0.0; from.len()],
         };
         // Also factorises φ_q at the start, which the continuation's tangent needs.
-        self.kin
+        let reference_iterations = self
+            .kin
             .solve_position(model, &reference)
             .map_err(|f| self.no_assembly(k, f, first))?;
         self.set_targets(k);
@@ -336,11 +337,11 @@ impl<'s> Analysis<'s> {
         // schedule): the reference assembly is the sample's. A continuation of no length and a
         // solve at the same targets would start at its converged configuration and leave it as
         // it is (a Newton solve takes no step there), so they are not run: on the targets'
-        // slider-crank they were 10k instructions of each run's first sample. (Only a reference
-        // solve that ended loosely converged, at its iteration limit within 1e3 times the
-        // tolerance, would have been iterated on by them.)
+        // slider-crank they were 10k instructions of each run's first sample. A reference solve
+        // that ended only loosely converged (at its iteration limit) is iterated on as before.
         let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-        if !same(&from, &self.targets.position) {
+        let converged = reference_iterations < crate::kinematics::MAX_NEWTON;
+        if !(converged && same(&from, &self.targets.position)) {
             let to = self.targets.position.clone();
             self.continue_drives(&from, &to)
                 .map_err(|f| self.no_assembly(k, f, false))?;

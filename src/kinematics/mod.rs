@@ -146,7 +146,9 @@ pub enum AssemblyFailure {
 
 /// Relative pivot size below which φ_q counts as singular.
 pub const SINGULAR_PIVOT_RATIO: f64 = 1e-12;
-const MAX_NEWTON: usize = 50;
+/// Newton steps of a position solve; a solve that returns this count converged only loosely
+/// (within 1e3 times the tolerance).
+pub const MAX_NEWTON: usize = 50;
 /// The eighth-order prediction is taken where it moves within this fraction of the move from the
 /// fifth-order one (see `predict_octic`).
 const OCTIC_AGREEMENT: f64 = 1e-5;
