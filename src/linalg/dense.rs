@@ -156,7 +156,7 @@ impl Lu {
     }
 
     /// Factorises the square sparse `jac` (φ_q): its entries are added straight into the zeroed
-    /// storage at offsets kept for its pattern ([`Scatter`]) rather than through
+    /// storage at offsets kept for its pattern (`Scatter`) rather than through
     /// [`Jacobian::to_dense`], whose general loop cost a third as much as the factorisation
     /// itself. Repeated entries add in the rows' order, as `to_dense` adds them, so the same
     /// matrix; then [`Self::factor_in_place`].
