@@ -367,20 +367,23 @@ impl SparseLu {
 mod tests {
     use super::*;
 
+    /// A regular 5 × 5 pattern with off-diagonal entries on both sides (row, column, value).
+    const ENTRIES: [(usize, usize, f64); 9] = [
+        (0, 0, 4.0),
+        (1, 1, 3.0),
+        (2, 2, 2.0),
+        (3, 3, 5.0),
+        (4, 4, 1.5),
+        (0, 4, 1.0),
+        (4, 0, -1.0),
+        (2, 1, 0.5),
+        (3, 2, 0.25),
+    ];
+
     #[test]
     fn sparse_and_transposed_solves_and_pattern_reuse() {
         let n = 5;
-        let entries = [
-            (0, 0, 4.0),
-            (1, 1, 3.0),
-            (2, 2, 2.0),
-            (3, 3, 5.0),
-            (4, 4, 1.5),
-            (0, 4, 1.0),
-            (4, 0, -1.0),
-            (2, 1, 0.5),
-            (3, 2, 0.25),
-        ];
+        let entries = ENTRIES;
         let dense = |scale: f64| {
             let mut a = nalgebra::DMatrix::zeros(n, n);
             for &(r, c, v) in &entries {
@@ -412,18 +415,9 @@ mod tests {
     /// factorisation without new entries.
     #[test]
     fn entries_summed_into_the_kept_pattern_match_a_fresh_structure() {
-        let base = [
-            (0, 0, 4.0),
-            (1, 1, 3.0),
-            (2, 2, 2.0),
-            (3, 3, 5.0),
-            (4, 4, 1.5),
-            (0, 4, 1.0),
-            (4, 0, -1.0),
-            (2, 1, 0.5),
-            (1, 1, 0.125),
-            (3, 2, 0.25),
-        ];
+        // With a repeated entry, which sums into its slot.
+        let mut base = ENTRIES.to_vec();
+        base.push((1, 1, 0.125));
         let solved = |lu: &mut SparseLu| {
             assert!(lu.factor());
             let mut x = DVector::from_vec(vec![1.0, -2.0, 3.0, 0.5, 4.0]);
