@@ -573,7 +573,7 @@ impl<'s> Analysis<'s> {
                             &problem.terms,
                             &self.scratch.equations.signs,
                             time,
-                            self.solver.frictionless(),
+                            self.solver.frictionless_loads(),
                         ))
                     } else {
                         solve::Start::Frictionless
@@ -619,7 +619,7 @@ impl<'s> Analysis<'s> {
                         &problem.terms,
                         &self.scratch.equations.signs,
                         time,
-                        self.solver.frictionless(),
+                        self.solver.frictionless_loads(),
                     ))
                 };
                 let newton = solve::solve_prepared(

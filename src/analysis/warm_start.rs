@@ -294,7 +294,9 @@ impl LoadHistory {
     /// newest consecutive samples that had term k's loads (none: f̂ₖ = 0, the frictionless start
     /// for that term); nothing of this sample but its frictionless solution λ₀ = φ_q⁻ᵀb, the
     /// friction directions and their `signs` goes into them. With the couplings (and
-    /// `frictionless`, λ₀): the magnitudes that solve the predicted equations ([`Predicted`]);
+    /// `frictionless`, its loads Lλ₀ with each term's first row,
+    /// [`crate::solve::Workspace::frictionless_loads`]): the magnitudes that solve the predicted
+    /// equations ([`Predicted`]);
     /// else hₖ at the extrapolated loads. The solver starts from λ = φ_q⁻ᵀ(b + Σ dₖ f̂ₖ)
     /// ([`crate::solve::Start::Magnitudes`]).
     pub(super) fn predict(
@@ -302,11 +304,12 @@ impl LoadHistory {
         terms: &[FrictionTerm],
         signs: &[f64],
         time: f64,
-        frictionless: Option<&DVector<f64>>,
+        frictionless: Option<(&[f64], &[usize])>,
     ) -> &[f64] {
         let coupled = (0..self.len).all(|age| self.coupled[self.slot(age)]);
-        if let Some(lambda0) = frictionless.filter(|_| coupled && self.joints > 0) {
-            self.predict_magnitudes(terms, signs, time, lambda0);
+        let frictionless = frictionless.filter(|(_, first)| first.len() == terms.len());
+        if let Some(loads) = frictionless.filter(|_| coupled && self.joints > 0) {
+            self.predict_magnitudes(terms, signs, time, loads);
             return &self.predicted.magnitude;
         }
         let guess = &mut self.predicted.magnitude;
@@ -348,7 +351,7 @@ impl LoadHistory {
         terms: &[FrictionTerm],
         signs: &[f64],
         time: f64,
-        lambda0: &DVector<f64>,
+        (load0, first_row): (&[f64], &[usize]),
     ) {
         let len = self.len;
         let mut slots = [0; HISTORY];
@@ -379,9 +382,7 @@ impl LoadHistory {
         p.magnitude.resize(nt, 0.0);
         p.first.resize(nt, 0.0);
         p.coupling.resize(nt * MAX_LOAD * nt, 0.0);
-        p.base.resize(nt, [0.0; MAX_LOAD]);
         p.active.clear();
-        let l0 = lambda0.as_slice();
         for (k, t) in terms.iter().enumerate() {
             let count = p.count[k];
             p.active.push(count > 0);
@@ -400,10 +401,6 @@ impl LoadHistory {
                 }
             }
             p.magnitude[k] = guess;
-            // ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼ fⱼ: the base.
-            for (y, row) in p.base[k].iter_mut().zip(&t.geometry.load) {
-                *y = row.iter().map(|&(c, v)| v * l0[c]).sum();
-            }
         }
         // B̂ₖⱼ over the samples the two joints have in common, with this sample's sign of j. The
         // common case, both with every sample of a full ring, weighs the ring's slots in place.
@@ -421,7 +418,7 @@ impl LoadHistory {
                 &signs[..nt],
                 &by_slot,
             );
-            p.solve(terms);
+            p.solve(terms, (load0, first_row));
             return;
         }
         // Each term's joint and sign, read once (not through the terms in the pair loop).
@@ -455,7 +452,7 @@ impl LoadHistory {
                 }
             }
         }
-        p.solve(terms);
+        p.solve(terms, (load0, first_row));
     }
 }
 
@@ -571,8 +568,6 @@ struct Predicted {
     count: Vec<usize>,
     /// Per term: its joint and that joint's velocity sign.
     joint_sign: Vec<(usize, f64)>,
-    /// Per term: Lₖλ₀.
-    base: Vec<[f64; MAX_LOAD]>,
     /// Per term, load row and term j: B̂ₖⱼ (term-major, then row, then j).
     coupling: Vec<f64>,
     /// Per term: whether it has history (without, fₖ = 0: the frictionless start for it).
@@ -606,7 +601,6 @@ impl Predicted {
         Self {
             count: Vec::with_capacity(joints),
             joint_sign: Vec::with_capacity(joints),
-            base: Vec::with_capacity(joints),
             coupling: Vec::with_capacity(joints * MAX_LOAD * joints),
             active: Vec::with_capacity(joints),
             magnitude: Vec::with_capacity(joints),
@@ -618,28 +612,33 @@ impl Predicted {
     }
 
     /// Solves from the extrapolated magnitudes in `self.magnitude`, or keeps the single pass.
+    /// `frictionless`: the loads Lλ₀, term k's row r at `first_row[k] + r` (as the solver formed
+    /// them, [`crate::solve::Workspace::frictionless_loads`]).
     #[inline(never)]
-    fn solve(&mut self, terms: &[FrictionTerm]) {
+    fn solve(&mut self, terms: &[FrictionTerm], frictionless: (&[f64], &[usize])) {
         // Compiled for each small number of terms (constant loop bounds: unrolled, free of bounds
         // checks), generic beyond. Callgrind, targets' slider-crank (4 terms, 1.3 Newton steps a
         // sample): 4.8k instructions a sample with size-generic loops, 2.5k so.
         match terms.len() {
-            1 => self.solve_sized::<1>(terms),
-            2 => self.solve_sized::<2>(terms),
-            3 => self.solve_sized::<3>(terms),
-            4 => self.solve_sized::<4>(terms),
-            _ => self.solve_sized::<0>(terms),
+            1 => self.solve_sized::<1>(terms, frictionless),
+            2 => self.solve_sized::<2>(terms, frictionless),
+            3 => self.solve_sized::<3>(terms, frictionless),
+            4 => self.solve_sized::<4>(terms, frictionless),
+            _ => self.solve_sized::<0>(terms, frictionless),
         }
     }
 
     /// [`Self::solve`] for NT terms (0: any number).
     #[inline(always)]
-    fn solve_sized<const NT: usize>(&mut self, terms: &[FrictionTerm]) {
+    fn solve_sized<const NT: usize>(
+        &mut self,
+        terms: &[FrictionTerm],
+        (load0, first_row): (&[f64], &[usize]),
+    ) {
         let nt = if NT > 0 { NT } else { terms.len() };
         let terms = &terms[..nt];
         debug_assert!(nt <= self.lu.dim(), "at most one term a joint");
         let Self {
-            base,
             coupling,
             active,
             magnitude,
@@ -650,7 +649,8 @@ impl Predicted {
             ..
         } = self;
         let (active, magnitude) = (&active[..nt], &mut magnitude[..nt]);
-        let (base, load, first) = (&base[..nt], &mut load[..nt], &mut first[..nt]);
+        let (load, first) = (&mut load[..nt], &mut first[..nt]);
+        let first_row = &first_row[..nt];
         let coupling = &coupling[..nt * MAX_LOAD * nt];
         // F's entries (past the terms, the dense matrix's identity padding is zero).
         let len = if nt <= SMALL { nt } else { step.len() };
@@ -668,7 +668,7 @@ impl Predicted {
                 // ŷₖ = Lₖλ₀ + Σⱼ B̂ₖⱼ fⱼ, kept for the matrix (its first `dim` entries: the
                 // rest is read by nothing).
                 let dim = t.law.load_dim().min(MAX_LOAD);
-                let (y, b) = (&mut load[k], &base[k]);
+                let (y, b) = (&mut load[k], &load0[first_row[k]..][..dim]);
                 for r in 0..dim {
                     let c = &coupling[(k * MAX_LOAD + r) * nt..][..nt];
                     let mut sum = b[r];
@@ -808,7 +808,7 @@ mod tests {
         let p = problem(at.1, at.2);
         solve::prepare(&p, Method::Newton, &mut lu, &mut ws, None);
         history
-            .predict(&p.terms, &vec![at.2; joints], at.0, ws.frictionless())
+            .predict(&p.terms, &vec![at.2; joints], at.0, ws.frictionless_loads())
             .to_vec()
     }
 

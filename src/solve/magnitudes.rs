@@ -23,16 +23,22 @@ use crate::linalg::{solve_equilibrated, Factorization, Lu, SMALL_SOLVE_MAX};
 use nalgebra::{DMatrix, DVector};
 
 /// B = L W for the terms of `p` from W (n × t column-major) into `coupling`: term k's load row r
-/// at row `first_row[k] + r`, t entries each (the buffers keep their storage).
+/// at row `first_row[k] + r`, t entries each; and the frictionless loads Lλ₀ into `load0` (term
+/// k's row r at `first_row[k] + r`), which the warm start's prediction needs and which cost one
+/// more column in the same pass over the load rows, when `frictionless` gives λ₀ and their buffer
+/// (the buffers keep their storage).
 ///
 /// Column-group-major: each group of up to four columns is sliced out of W once and then runs
 /// over all the load rows (slicing the columns again for every row, with its bounds checks, was
 /// three quarters of the cost: callgrind, targets' slider-crank, 8 rows of 2 entries, 4 terms).
+/// The last group takes λ₀ as one column more (up to five), so that a mechanism of at most four
+/// terms runs over its load rows once.
 pub(super) fn couplings(
     p: &Problem,
     w: &[f64],
     coupling: &mut Vec<f64>,
     first_row: &mut Vec<usize>,
+    frictionless: Option<(&[f64], &mut Vec<f64>)>,
 ) {
     let (n, t) = (p.b.len(), p.terms.len());
     first_row.clear();
@@ -44,37 +50,77 @@ pub(super) fn couplings(
     // Every entry is written below.
     coupling.resize(rows * t, 0.0);
     let (w, out) = (&w[..n * t], &mut coupling[..rows * t]);
+    // Whole groups of four, but the last columns with λ₀ when it is asked for.
+    let last = if frictionless.is_some() { 5 } else { 4 };
     let mut j = 0;
-    while j + 4 <= t {
-        columns_times::<4>(p, &w[j * n..], n, &mut out[j..], t);
+    while t - j >= last {
+        columns_times::<4, false>(p, (&w[j * n..], &[]), n, &mut out[j..], t, &mut []);
         j += 4;
     }
+    let (w, out) = (&w[j * n..], &mut out[j..]);
+    let Some((lambda0, load0)) = frictionless else {
+        match t - j {
+            1 => columns_times::<1, false>(p, (w, &[]), n, out, t, &mut []),
+            2 => columns_times::<2, false>(p, (w, &[]), n, out, t, &mut []),
+            3 => columns_times::<3, false>(p, (w, &[]), n, out, t, &mut []),
+            _ => {}
+        }
+        return;
+    };
+    // The rest of W (0 to 4 columns) and λ₀.
+    load0.resize(rows, 0.0);
+    let (w, load0) = ((w, &lambda0[..n]), &mut load0[..rows]);
     match t - j {
-        1 => columns_times::<1>(p, &w[j * n..], n, &mut out[j..], t),
-        2 => columns_times::<2>(p, &w[j * n..], n, &mut out[j..], t),
-        3 => columns_times::<3>(p, &w[j * n..], n, &mut out[j..], t),
-        _ => {}
+        0 => columns_times::<1, true>(p, w, n, out, t, load0),
+        1 => columns_times::<2, true>(p, w, n, out, t, load0),
+        2 => columns_times::<3, true>(p, w, n, out, t, load0),
+        3 => columns_times::<4, true>(p, w, n, out, t, load0),
+        _ => columns_times::<5, true>(p, w, n, out, t, load0),
     }
 }
 
-/// l·W for the `G` columns of `w` (n entries each) and every load row l of `p`'s terms, into the
-/// first `G` entries of each row of `out` (rows `stride` apart): each sum in a register over the
-/// load row's entries in their order from +0.0 (callgrind: a third of the instructions of the
-/// sums into memory, a bounds check and a loop counter at every product).
+/// l·c for `G` columns c (n entries each: of `w`, or with `LOADS` the first `G` − 1 of `w` and
+/// then λ₀) and every load row l of `p`'s terms, into the first `G` entries of each row of `out`
+/// (rows `stride` apart), or with `LOADS` the last column (λ₀) into `load0` instead (one entry a
+/// row): each sum in a register over the load row's entries in their order, the couplings' from
+/// +0.0 and the loads' from −0.0, as `Iterator::sum` (which the warm start formed them with
+/// before: bit for bit the same values); callgrind: a third of the instructions of the sums into
+/// memory, a bounds check and a loop counter at every product.
 #[inline(always)]
-fn columns_times<const G: usize>(p: &Problem, w: &[f64], n: usize, out: &mut [f64], stride: usize) {
-    let cols: [&[f64]; G] = std::array::from_fn(|j| &w[j * n..(j + 1) * n]);
+fn columns_times<const G: usize, const LOADS: bool>(
+    p: &Problem,
+    (w, lambda0): (&[f64], &[f64]),
+    n: usize,
+    out: &mut [f64],
+    stride: usize,
+    load0: &mut [f64],
+) {
+    let cols: [&[f64]; G] = std::array::from_fn(|j| {
+        if LOADS && j == G - 1 {
+            lambda0
+        } else {
+            &w[j * n..(j + 1) * n]
+        }
+    });
+    let width = if LOADS { G - 1 } else { G };
+    let mut start = [0.0; G];
+    if LOADS {
+        start[G - 1] = -0.0;
+    }
     let mut first = 0;
     for term in &p.terms {
         let dim = term.law.load_dim();
         for (r, l) in term.geometry.load.iter().take(dim).enumerate() {
-            let mut s = [0.0; G];
+            let mut s = start;
             for &(c, v) in l {
                 for (s, col) in s.iter_mut().zip(cols) {
                     *s += v * col[c];
                 }
             }
-            out[(first + r) * stride..][..G].copy_from_slice(&s);
+            out[(first + r) * stride..][..width].copy_from_slice(&s[..width]);
+            if LOADS {
+                load0[first + r] = s[G - 1];
+            }
         }
         first += dim;
     }
@@ -155,6 +201,8 @@ pub struct Magnitudes {
     lambda0: DVector<f64>,
     /// B = L W: for each term k its load rows, t entries each, from `first_row[k]` (rows of t).
     coupling: Vec<f64>,
+    /// Lλ₀: for each term k its frictionless loads, from `first_row[k]` (one entry a row).
+    load0: Vec<f64>,
     /// Index of term k's first load row in `coupling` (in rows of t entries).
     first_row: Vec<usize>,
     /// The magnitudes f of the current iterate.
@@ -240,7 +288,14 @@ impl Magnitudes {
                 jlu.solve_transpose(&mut self.lambda0);
             }
         }
-        couplings(p, w.as_slice(), &mut self.coupling, &mut self.first_row);
+        let loads = Some((self.lambda0.as_slice(), &mut self.load0));
+        couplings(
+            p,
+            w.as_slice(),
+            &mut self.coupling,
+            &mut self.first_row,
+            loads,
+        );
     }
 
     /// The magnitudes to start from: `start` (one per term), or none (the frictionless λ₀).
@@ -411,6 +466,12 @@ impl Magnitudes {
         (&self.coupling, &self.first_row)
     }
 
+    /// Lλ₀ of the last [`Self::prepare`]: term k's frictionless load row r at `first_row[k] + r`
+    /// (as [`Self::coupling`]'s rows).
+    pub fn load0(&self) -> (&[f64], &[usize]) {
+        (&self.load0, &self.first_row)
+    }
+
     /// The magnitudes of the current iterate.
     pub fn current(&self) -> &[f64] {
         &self.f
@@ -428,8 +489,9 @@ mod tests {
     use crate::linalg::Factorization;
     use nalgebra::DVector;
 
-    /// B = L W summed four columns at a time and then the rest together is the plain sum over the load
-    /// rows' entries into zeroed rows, bit for bit, for 1 to 9 terms (whole and partial blocks).
+    /// B = L W summed four columns at a time and then the rest together (with λ₀) is the plain sum
+    /// over the load rows' entries into zeroed rows, and Lλ₀ the warm start's `Iterator::sum`,
+    /// bit for bit, for 1 to 9 terms (whole and partial blocks).
     #[test]
     fn couplings_match_the_plain_sums() {
         let fixture = super::super::fixtures::two_journals(0.3);
@@ -439,9 +501,20 @@ mod tests {
             let mut p = base.clone();
             p.terms = (0..t).map(|k| base.terms[k % 2].clone()).collect();
             let w: Vec<f64> = (0..n * t).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
-            let (mut b, mut rows) = (vec![f64::NAN; 3], Vec::new());
-            super::couplings(&p, &w, &mut b, &mut rows);
-            let mut plain = Vec::new();
+            // A λ₀ of −0.0 at every load row's first entry: a row whose products are all −0.0
+            // then sums to −0.0 or +0.0 by its start, which the warm start's sums fixed (−0.0).
+            let l0: Vec<f64> = (0..n).map(|i| (i as f64 * 0.71).cos() * 1e2).collect();
+            let mut l0 = l0;
+            for term in &p.terms {
+                for l in &term.geometry.load {
+                    l0[l[0].0] = -0.0;
+                }
+            }
+            let (mut b, mut loads, mut rows) = (vec![f64::NAN; 3], vec![f64::NAN; 2], Vec::new());
+            let mut apart = vec![f64::NAN; 3];
+            super::couplings(&p, &w, &mut apart, &mut Vec::new(), None);
+            super::couplings(&p, &w, &mut b, &mut rows, Some((&l0, &mut loads)));
+            let (mut plain, mut plain_loads) = (Vec::new(), Vec::new());
             for term in &p.terms {
                 for l in term.geometry.load.iter().take(term.law.load_dim()) {
                     let mut row = vec![0.0; t];
@@ -451,10 +524,13 @@ mod tests {
                         }
                     }
                     plain.extend(row);
+                    plain_loads.push(l.iter().map(|&(c, v)| v * l0[c]).sum::<f64>());
                 }
             }
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&b), bits(&plain), "{t} terms");
+            assert_eq!(bits(&loads), bits(&plain_loads), "{t} terms");
+            assert_eq!(bits(&apart), bits(&plain), "{t} terms, without λ₀");
             assert_eq!(rows.len(), t);
         }
     }
@@ -471,7 +547,7 @@ mod tests {
             p.terms = (0..t).map(|k| base.terms[k % 2].clone()).collect();
             let w: Vec<f64> = (0..n * t).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
             let (mut b, mut rows) = (Vec::new(), Vec::new());
-            super::couplings(&p, &w, &mut b, &mut rows);
+            super::couplings(&p, &w, &mut b, &mut rows, None);
             // Some case has friction terms with a nonzero gradient.
             let mut coupled = false;
             for case in 0..3 {

@@ -302,6 +302,13 @@ impl Workspace {
         self.magnitudes_ready.then(|| self.magnitudes.lambda0())
     }
 
+    /// The frictionless loads Lλ₀ of the problem last [`prepare`]d when Newton takes the magnitude
+    /// form there, as (Lλ₀, first_row): term k's load row r at `first_row[k] + r` (formed with
+    /// the couplings, [`Self::couplings`]); the warm start predicts from them.
+    pub fn frictionless_loads(&self) -> Option<(&[f64], &[usize])> {
+        self.magnitudes_ready.then(|| self.magnitudes.load0())
+    }
+
     /// W = φ_q⁻ᵀD (n × t, the friction directions with their signs) of the problem last
     /// [`prepare`]d, when Newton takes the magnitude form there; the warm start records the
     /// couplings from it.

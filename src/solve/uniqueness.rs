@@ -116,7 +116,7 @@ fn orientation_in(
                 low_rank::solve_directions(p, jlu, &mut ws.uniqueness_y, w);
                 &ws.uniqueness_w
             };
-            magnitudes::couplings(p, w, &mut ws.uniqueness_b, &mut ws.uniqueness_rows);
+            magnitudes::couplings(p, w, &mut ws.uniqueness_b, &mut ws.uniqueness_rows, None);
             (&ws.uniqueness_b, &ws.uniqueness_rows)
         };
     // The common case, moderate friction, shown for every direction of the loads at once.
