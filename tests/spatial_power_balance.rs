@@ -11,7 +11,7 @@
 use std::path::Path;
 use tribo::analysis::{Analysis, Options};
 use tribo::constraints::spatial::quat_from_slice;
-use tribo::scene::{AppliedLoad, ForceKind, ModelChoice, Scene};
+use tribo::scene::{AppliedLoad, ModelChoice, Scene};
 use tribo::solve::Method;
 
 fn scene(urdf: &str, scenario: &str) -> Scene {
@@ -53,10 +53,7 @@ fn check_balance(scene: &Scene, method: Method) -> f64 {
         for load in &scene.loads {
             match load {
                 AppliedLoad::Force { at, kind } => {
-                    let f = match kind {
-                        ForceKind::Constant(f) => *f,
-                        ForceKind::Table(t) => t.direction.into_inner() * t.eval(sample.time),
-                    };
+                    let f = kind.at_sample(k);
                     let (_, pv) = model.point_motion(at.link, &at.point, &q, &v);
                     pext += f.dot(&pv);
                 }

@@ -11,8 +11,7 @@ use crate::constraints::{FrictionGeometry, Model};
 use crate::friction;
 use crate::kinematics::Kinematics;
 use crate::model::JointKind;
-use crate::scenario::TableAxis;
-use crate::scene::{AppliedLoad, ForceKind, Scene};
+use crate::scene::{AppliedLoad, Scene};
 use crate::solve::FrictionTerm;
 use nalgebra::DVector;
 
@@ -60,20 +59,10 @@ impl Equations {
         // Writes every row (no clearing first).
         let b = self.b.as_mut_slice();
         model.inertia_and_gravity(q, v, vdot, &scene.gravity, b);
-        let sample = &scene.schedule.samples[k];
         for load in &scene.loads {
             match load {
                 AppliedLoad::Force { at, kind } => {
-                    let f = match kind {
-                        ForceKind::Constant(f) => *f,
-                        ForceKind::Table(table) => {
-                            let x = match table.axis {
-                                TableAxis::DriveAngle => sample.position[0],
-                                TableAxis::Time => sample.time,
-                            };
-                            table.direction.into_inner() * table.eval(x)
-                        }
-                    };
+                    let f = kind.at_sample(k);
                     model.add_point_force_at(at.link, &at.point, &f, q, &kin.eval, b);
                 }
                 AppliedLoad::Spring {

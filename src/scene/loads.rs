@@ -1,6 +1,7 @@
 //! External loads resolved against the mechanism: point forces (constant or tabulated) and
 //! spring-dampers, with a warning for what the model cannot represent (out of the plane).
 
+use super::drive::DriveSample;
 use super::Warning;
 use crate::constraints::Model;
 use crate::error::SourcePos;
@@ -16,7 +17,37 @@ pub enum ForceKind {
     /// A constant world force.
     Constant(Vector3<f64>),
     /// A tabulated magnitude along a fixed world direction.
-    Table(ForceTable),
+    Table {
+        /// The table, as the scenario gives it.
+        table: ForceTable,
+        /// `table.eval` at each sample's abscissa (drive position or time), computed once:
+        /// the abscissae are fixed by the schedule, so the per-sample interpolation (a binary
+        /// search, ~140 instructions) needs doing only once per scene.
+        magnitude: Vec<f64>,
+    },
+}
+
+impl ForceKind {
+    /// The world force at sample `k` of the schedule the load was resolved with.
+    pub fn at_sample(&self, k: usize) -> Vector3<f64> {
+        match self {
+            ForceKind::Constant(f) => *f,
+            ForceKind::Table { table, magnitude } => table.direction.into_inner() * magnitude[k],
+        }
+    }
+}
+
+/// `table` at each sample's abscissa.
+fn tabulate(table: &ForceTable, samples: &[DriveSample]) -> Vec<f64> {
+    samples
+        .iter()
+        .map(|s| {
+            table.eval(match table.axis {
+                TableAxis::DriveAngle => s.position[0],
+                TableAxis::Time => s.time,
+            })
+        })
+        .collect()
 }
 
 /// A point of a link (link frame), or of the world when `link` is None.
@@ -120,6 +151,7 @@ pub fn resolve(
     mech: &Mechanism,
     model: &dyn Model,
     scenario: &Scenario,
+    samples: &[DriveSample],
     warnings: &mut Vec<Warning>,
 ) -> Result<Vec<AppliedLoad>> {
     let mut out = Vec::new();
@@ -136,7 +168,11 @@ pub fn resolve(
                         model.out_of_model(f).abs() / f.norm().max(f64::MIN_POSITIVE),
                     ),
                     ForceValue::Table(t) => (
-                        ForceKind::Table(check_abscissa(mech, scenario, k, t)?),
+                        {
+                            let table = check_abscissa(mech, scenario, k, t)?;
+                            let magnitude = tabulate(&table, samples);
+                            ForceKind::Table { table, magnitude }
+                        },
                         model.out_of_model(&t.direction.into_inner()).abs(),
                     ),
                 };

@@ -194,7 +194,13 @@ impl Scene {
         if dof.redundant > 0 {
             warnings.push(redundancy_warning(&mechanism, free.as_ref()));
         }
-        let loads = loads::resolve(&mechanism, model.as_ref(), scenario, &mut warnings)?;
+        let loads = loads::resolve(
+            &mechanism,
+            model.as_ref(),
+            scenario,
+            &schedule.samples,
+            &mut warnings,
+        )?;
         let gravity = scenario.gravity;
         let out = model.out_of_model(&gravity);
         let n = frame.map_or(nalgebra::Vector3::zeros(), |f| f.n);
