@@ -128,24 +128,35 @@ pub fn alternate(
     while rounds < 3 || started.elapsed().as_secs_f64() < min_seconds {
         for (job, out) in jobs.iter_mut().zip(&mut values) {
             let began = Instant::now();
+            let mut runs = 0;
             loop {
                 out.push(job()?);
+                runs += 1;
                 let spent = began.elapsed().as_secs_f64();
                 if rounds == 0 {
                     slot = slot.max(spent);
                 }
-                if rounds == 0 || spent >= slot || out.len() >= 100_000 {
+                if rounds == 0 || spent >= slot || runs >= MAX_RUNS_A_ROUND {
                     break;
                 }
             }
         }
         rounds += 1;
-        if values.iter().any(|v| v.len() >= 100_000) {
+        // (The cap counts the values of every round, but ends the alternation only after its
+        // three rounds: a cheap measurement beside a slow one fills it within a round or two.)
+        if rounds >= 3 && values.iter().any(|v| v.len() >= MAX_VALUES) {
             break;
         }
     }
     Ok(values)
 }
+
+/// Runs of one measurement in a round of [`alternate`], at most (a measurement far cheaper than
+/// the slowest one would otherwise run millions of times a round).
+const MAX_RUNS_A_ROUND: usize = 100_000;
+/// Values of one measurement after which [`alternate`] stops once it has run three rounds,
+/// whatever time was asked for.
+const MAX_VALUES: usize = 100_000;
 
 #[cfg(test)]
 mod tests {
@@ -154,6 +165,9 @@ mod tests {
 
     /// The measurements take turns: with no time asked for, three rounds, each measurement in
     /// each, in the order given (a later round may run one several times, never out of turn).
+    /// Regression: the cap on a measurement's values once ended the alternation after two rounds
+    /// when one measurement was far cheaper than the other (here `a`, beside `b`'s 30 ms, reaches
+    /// its per-round cap in every round, as it did by chance on a loaded machine).
     #[test]
     fn alternated_measurements_take_turns_in_three_rounds_at_least() {
         let calls = RefCell::new(Vec::new());
@@ -163,7 +177,7 @@ mod tests {
         };
         let mut b = || {
             calls.borrow_mut().push('b');
-            std::thread::sleep(std::time::Duration::from_millis(2));
+            std::thread::sleep(std::time::Duration::from_millis(30));
             Ok(2.0)
         };
         let values = alternate(&mut [&mut a, &mut b], 0.0).unwrap();
