@@ -66,6 +66,31 @@ impl LoadLaw {
         }
     }
 
+    /// A bound of |∇h(y)|·c over every load y, for a non-negative `c` (row r's entry `c(r)`, read
+    /// only as the law needs): the planar laws' (None for the others, which have no such bound
+    /// here). A journal, ∇h = r_f ŷ with ‖ŷ‖ ≤ 1: r_f‖(c₀, c₁)‖; a guide, ∇h = (μ sign N, 0) or,
+    /// with a contact length a, (0, 2μ/a sign M): max(μc₀, 2μ/a·c₁) (μc₀ without a contact
+    /// length). For `solve::uniqueness`'s test that holds for every direction of the loads.
+    pub fn gradient_bound(&self, c: impl Fn(usize) -> f64) -> Option<f64> {
+        Some(match *self {
+            // (The plain root: an overflow to ∞ only fails a comparison with the bound, an
+            // underflow of terms far below the others only makes a true bound smaller.)
+            LoadLaw::Journal { arm } => {
+                let (c0, c1) = (c(0), c(1));
+                arm * (c0 * c0 + c1 * c1).sqrt()
+            }
+            LoadLaw::Guide {
+                mu,
+                reaction_arm: None,
+            } => mu * c(0),
+            LoadLaw::Guide {
+                mu,
+                reaction_arm: Some(a),
+            } => (mu * c(0)).max(mu * 2.0 / a * c(1)),
+            _ => return None,
+        })
+    }
+
     /// h(y). The planar laws inline (the callers run this for every term of every residual, and
     /// inlined the bounds checks on `y` fold into theirs), the spatial ones in `value_spatial`.
     /// Always: as a hint LLVM dropped it from the residual's law loop after unrelated changes

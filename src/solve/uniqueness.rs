@@ -181,10 +181,8 @@ fn orientation_in(
 /// Whether ρ(|GW|) < 1 holds whatever the directions of the loads: a bound of (|GW|x)ₖ below xₖ
 /// for every k, with x the last spectral bound's vector (`x`, `size` entries, t ≤ size used), from
 /// the couplings B alone. Row k of GW is ∇hₖᵀBₖ with one gradient for all columns, so with
-/// cᵣ = |Bₖᵣ|·x (row r of term k's couplings, entrywise absolute values):
-/// * a journal, ∇h = r_f ŷ with ‖ŷ‖ ≤ 1: (|GW|x)ₖ ≤ |ŷ₀|c₀ + |ŷ₁|c₁ ≤ r_f‖(c₀, c₁)‖;
-/// * a guide, ∇h = (μ sign N, 0) or, with a contact length a, (0, 2μ/a sign M):
-///   (|GW|x)ₖ ≤ max(μc₀, 2μ/a·c₁) (μc₀ without a contact length).
+/// cᵣ = |Bₖᵣ|·x (row r of term k's couplings, entrywise absolute values) (|GW|x)ₖ ≤ |∇hₖ|·c,
+/// which the law bounds for every load ([`LoadLaw::gradient_bound`]).
 ///
 /// Then, as in [`spectral_radius_below_one`], ρ(|GW|) ≤ maxₖ (|GW|x)ₖ/xₖ < 1. It needs neither
 /// the loads nor the gradients, and at the slider-crank's loads it nearly always holds from the
@@ -208,24 +206,9 @@ fn below_one_for_any_loads(
         row.iter().zip(x).map(|(b, x)| b.abs() * x).sum()
     };
     p.terms.iter().enumerate().all(|(k, term)| {
-        let bound = match term.law {
-            // (The plain root: an overflow to ∞ only fails the bound, an underflow of terms far
-            // below x only makes a true bound smaller.)
-            LoadLaw::Journal { arm } => {
-                let (c0, c1) = (c(k, 0), c(k, 1));
-                arm * (c0 * c0 + c1 * c1).sqrt()
-            }
-            LoadLaw::Guide {
-                mu,
-                reaction_arm: None,
-            } => mu * c(k, 0),
-            LoadLaw::Guide {
-                mu,
-                reaction_arm: Some(a),
-            } => (mu * c(k, 0)).max(mu * 2.0 / a * c(k, 1)),
-            _ => return false,
-        };
-        bound < x[k]
+        term.law
+            .gradient_bound(|r| c(k, r))
+            .is_some_and(|bound| bound < x[k])
     })
 }
 
