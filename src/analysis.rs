@@ -94,8 +94,11 @@ struct Scratch {
     pure: DVector<f64>,
     /// The friction range's problem at a joint at rest: its terms, b and multipliers.
     range: (Vec<FrictionTerm>, DVector<f64>, DVector<f64>),
-    /// Its start: the sample's friction magnitudes and none at the joint at rest.
+    /// Its start: f(0), the sample's friction magnitudes and the resting joint's at the sample's
+    /// loads (see `solve_sample`), then for the second side the extrapolation from the first.
     range_start: Vec<f64>,
+    /// f(0) kept while `range_start` holds the second side's start.
+    range_middle: Vec<f64>,
 }
 
 /// `terms` ← `from` followed by `rest` with its friction on `side` (±1), over the storage `terms`
@@ -218,6 +221,7 @@ impl<'s> Analysis<'s> {
                 pure: DVector::zeros(model.nv()),
                 range: (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
                 range_start: Vec::new(),
+                range_middle: Vec::new(),
             },
         }
     }
@@ -739,13 +743,22 @@ impl<'s> Analysis<'s> {
                 &mut self.scratch.range,
                 (Vec::new(), DVector::zeros(0), DVector::zeros(0)),
             );
-            // Newton starts at the sample's solution: its magnitudes when the solve took the
-            // magnitude form (λ = λ₀ + W f is the same point with a zero magnitude at the joint
-            // at rest), else its multipliers.
-            let start = &mut self.scratch.range_start;
+            // Newton starts near the sample's solution. The side s ∈ {+1, −1} scales the resting
+            // joint's direction; at s = 0 the problem is the sample's own, whose magnitudes f(0)
+            // are the sample's and, at the joint at rest, its friction at the sample's loads
+            // (which it would have if its direction had no effect). The first side starts at
+            // f(0), the second at 2f(0) − f(+1), exact to first order in s (callgrind, targets'
+            // slider-crank: its eight range solves took 17 iterations from f(0) with a zero at
+            // the resting joint, 12 so). That is when the solve took the magnitude form; else
+            // Newton starts at the sample's multipliers.
+            let nt = problem.terms.len();
+            let (start, middle) = (
+                &mut self.scratch.range_start,
+                &mut self.scratch.range_middle,
+            );
             start.clear();
             let in_magnitudes = match self.solver.magnitudes() {
-                Some(f) if f.len() == problem.terms.len() => {
+                Some(f) if f.len() == nt => {
                     start.extend_from_slice(f);
                     start.push(0.0);
                     true
@@ -754,6 +767,11 @@ impl<'s> Analysis<'s> {
             };
             for rest in &resting {
                 let (mut bounds, mut found) = ([0.0; 2], 0);
+                if in_magnitudes {
+                    start[nt] = rest.magnitude(lambda.as_slice());
+                    middle.clear();
+                    middle.extend_from_slice(start);
+                }
                 for side in [1.0, -1.0] {
                     copy_terms(&problem.terms, rest, side, &mut terms);
                     zeros(&mut b, problem.b.len());
@@ -767,7 +785,15 @@ impl<'s> Analysis<'s> {
                     };
                     zeros(&mut l, lambda.len());
                     l.copy_from(&lambda);
-                    if solve::solve(
+                    // The sample's columns of W and its λ₀ serve (the same φ_q and b).
+                    solve::prepare_appended(
+                        &with,
+                        &mut self.kin.lu,
+                        &mut self.solver,
+                        known_frictionless.then_some(&self.scratch.pure),
+                        if in_magnitudes { nt } else { 0 },
+                    );
+                    let solved = solve::solve_prepared(
                         &with,
                         Method::Newton,
                         opts.criterion,
@@ -780,13 +806,24 @@ impl<'s> Analysis<'s> {
                         &mut self.solver,
                         &mut l,
                     )
-                    .is_ok()
-                    {
+                    .is_ok();
+                    if solved {
                         let term = with.terms.last().expect("the resting joint's term");
                         bounds[found] = side * term.magnitude(l.as_slice());
                         found += 1;
                     }
+                    // The second side's start (magnitudes are not negative).
+                    let first = self.solver.magnitudes().filter(|f| f.len() == nt + 1);
+                    if let Some(f_plus) = first.filter(|_| solved && in_magnitudes && side > 0.0) {
+                        for ((s, &m), &p) in start.iter_mut().zip(middle.iter()).zip(f_plus) {
+                            *s = (2.0 * m - p).max(0.0);
+                        }
+                    }
                     (b, terms) = (with.b, with.terms);
+                }
+                // f(0) again for the next joint at rest (its entry at rest is overwritten).
+                if in_magnitudes {
+                    start.copy_from_slice(middle);
                 }
                 if let (2, [a, b]) = (found, bounds) {
                     friction_range[rest.joint] = Some([a.min(b), a.max(b)]);

@@ -29,10 +29,21 @@ pub(super) fn solve_directions(
     y: &mut DVector<f64>,
     w: &mut [f64],
 ) {
+    solve_directions_from(p, 0, jlu, y, w);
+}
+
+/// [`solve_directions`] for the columns of terms `from..`, the others left as they are.
+fn solve_directions_from(
+    p: &Problem,
+    from: usize,
+    jlu: &mut Factorization,
+    y: &mut DVector<f64>,
+    w: &mut [f64],
+) {
     let n = p.b.len();
-    let w = &mut w[..n * p.terms.len()];
+    let w = &mut w[n * from..n * p.terms.len()];
     w.fill(0.0);
-    for (term, col) in p.terms.iter().zip(w.chunks_exact_mut(n)) {
+    for (term, col) in p.terms[from..].iter().zip(w.chunks_exact_mut(n)) {
         for &(i, d) in &term.geometry.dir {
             col[i] += d;
         }
@@ -71,9 +82,19 @@ struct TermSized {
 }
 
 impl LowRank {
-    /// Computes W for this sample's terms.
-    pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization) {
+    /// Computes W for this sample's terms. With `kept` > 0 the first `kept` terms of `p` are
+    /// those of the problem last prepared, on the same φ_q: their columns of W are kept (moved
+    /// along when the number of terms changes), and only the others solved. The friction ranges at a joint at rest solve
+    /// the sample's problem with one term appended, on either side; a column solved alone has
+    /// the arithmetic of one solved with others ([`Factorization::solve_transpose_many`]).
+    pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization, kept: usize) {
         let (n, t) = (p.b.len(), p.terms.len());
+        // (Columns that W does not have are solved, whatever the caller says.)
+        let kept = if self.w.nrows() == n {
+            kept.min(t).min(self.w.ncols())
+        } else {
+            0
+        };
         if self.w.shape() != (n, t) {
             // The storage of the last other shape back when it is this one, else new; the current
             // one kept as the spare (every value is written before it is read).
@@ -88,6 +109,8 @@ impl LowRank {
             std::mem::swap(&mut self.w, &mut other.w);
             std::mem::swap(&mut self.cap, &mut other.cap);
             std::mem::swap(&mut self.z, &mut other.z);
+            // The kept columns from the last shape's W (n rows each, contiguous).
+            self.w.as_mut_slice()[..n * kept].copy_from_slice(&other.w.as_slice()[..n * kept]);
             self.spare = Some(other);
             if self.y.len() != n {
                 self.y = DVector::zeros(n);
@@ -97,7 +120,7 @@ impl LowRank {
         // sample's terms have more entries than any before, so that the iterations of a sample
         // whose terms have been factored once do not allocate. (Summing the terms' load lengths
         // to reserve them was 0.1k instructions a sample on the targets' slider-crank.)
-        solve_directions(p, jlu, &mut self.y, self.w.as_mut_slice());
+        solve_directions_from(p, kept, jlu, &mut self.y, self.w.as_mut_slice());
     }
 
     /// Factorises C = I − G W at `lambda` (tangent, or the paper's secant); false if singular, with
@@ -186,7 +209,7 @@ mod tests {
             super::super::augmented::assemble(&p, &lambda, None, secant, &mut full);
             assert!(full.pivot_ratio() > 0.0);
             let mut lr = LowRank::default();
-            lr.prepare(&p, &mut jlu);
+            lr.prepare(&p, &mut jlu, 0);
             let mut pr = 0.0;
             assert!(lr.factor(&p, &lambda, None, secant, &mut pr));
             let rhs = DVector::from_vec(vec![0.3, -2.0, 1.0, 4.0]);
@@ -195,5 +218,41 @@ mod tests {
             lr.solve(&mut jlu, &mut b);
             assert!((a - b).amax() < 1e-12);
         }
+    }
+
+    /// The friction ranges' prepare: W of a problem with a term appended (and then with the
+    /// appended term's direction reversed), keeping the columns of the problem before, is the W
+    /// prepared afresh, bit for bit; a `kept` beyond the columns W has is solved all the same.
+    #[test]
+    fn kept_columns_are_those_prepared_afresh() {
+        let fixture = super::super::fixtures::two_journals(0.2);
+        let full = fixture.problem();
+        let mut jlu = Factorization::Dense(Lu::new(4));
+        assert!(jlu.factor_jacobian(&fixture.jac, false));
+        let afresh = |p: &Problem, jlu: &mut Factorization| {
+            let mut lr = LowRank::default();
+            lr.prepare(p, jlu, 0);
+            lr.w().clone()
+        };
+        let bits = |w: &DMatrix<f64>| w.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let first = Problem {
+            terms: full.terms[..1].to_vec(),
+            ..full.clone()
+        };
+        let mut reversed = full.clone();
+        for e in &mut reversed.terms[1].geometry.dir {
+            e.1 = -e.1;
+        }
+        let mut lr = LowRank::default();
+        lr.prepare(&first, &mut jlu, 0);
+        lr.prepare(&full, &mut jlu, 1);
+        assert_eq!(bits(lr.w()), bits(&afresh(&full, &mut jlu)));
+        lr.prepare(&reversed, &mut jlu, 1);
+        assert_eq!(bits(lr.w()), bits(&afresh(&reversed, &mut jlu)));
+        // The reversed column is another one (the test would pass with W left as it was).
+        assert_ne!(bits(lr.w()), bits(&afresh(&full, &mut jlu)));
+        let mut fresh = LowRank::default();
+        fresh.prepare(&full, &mut jlu, 2);
+        assert_eq!(bits(fresh.w()), bits(&afresh(&full, &mut jlu)));
     }
 }

@@ -342,19 +342,23 @@ impl Workspace {
     /// (about 2tn² for W against n³/3 per factorisation: n < 6t): its linear convergence stops
     /// within the tolerance at an iterate that depends on the rounding of each step, and the
     /// report's values stay those of the full factorisation.
+    ///
+    /// `kept`: the first terms of `p` that are those of the problem last prepared in the low-rank
+    /// form (their columns of W are kept, see [`low_rank::LowRank::prepare`]).
     fn prepare(
         &mut self,
         p: &Problem,
         method: Method,
         jlu: &mut Factorization,
         frictionless: Option<&DVector<f64>>,
+        kept: usize,
     ) {
         let (n, t) = (p.b.len(), p.terms.len());
         self.magnitudes_ready = false;
         let small_dense =
             method == Method::Paper && matches!(self.lu_aug, Factorization::Dense(_)) && n < 6 * t;
         if t <= low_rank::MAX_TERMS && !small_dense {
-            self.low_rank.prepare(p, jlu);
+            self.low_rank.prepare(p, jlu, kept);
             if method == Method::Newton {
                 self.magnitudes
                     .prepare(p, jlu, self.low_rank.w(), frictionless);
@@ -472,8 +476,28 @@ pub fn prepare(
         return;
     }
     if method != Method::FixedPoint {
-        ws.prepare(p, method, jlu, frictionless);
+        ws.prepare(p, method, jlu, frictionless, 0);
     }
+}
+
+/// [`prepare`] for Newton, of a problem whose terms are those of the problem `ws` last prepared
+/// for Newton in the magnitude form ([`Workspace::magnitudes`] is `Some` then), on the same φ_q,
+/// with terms appended or the appended ones changed: the columns φ_q⁻ᵀdₖ of the first `kept`
+/// terms are taken from there instead of solved again. The friction ranges at a joint at rest
+/// solve the sample's problem with the resting joint's term appended, on either side.
+pub fn prepare_appended(
+    p: &Problem,
+    jlu: &mut Factorization,
+    ws: &mut Workspace,
+    frictionless: Option<&DVector<f64>>,
+    kept: usize,
+) {
+    let kept = if ws.magnitudes_ready { kept } else { 0 };
+    ws.magnitudes_ready = false;
+    if jlu.pivot_ratio() < SINGULAR_POSITION || p.terms.is_empty() {
+        return;
+    }
+    ws.prepare(p, Method::Newton, jlu, frictionless, kept);
 }
 
 /// [`solve`] after [`prepare`] of the same problem and method.
@@ -601,7 +625,7 @@ pub fn unsatisfiable_friction(
     let mut solves = |terms: Vec<FrictionTerm>, ws: &mut Workspace| {
         let reduced = Problem { terms, ..p.clone() };
         frictionless(&reduced, jlu, &mut lambda);
-        ws.prepare(&reduced, Method::Newton, jlu, None);
+        ws.prepare(&reduced, Method::Newton, jlu, None, 0);
         reduced.terms.is_empty()
             || newton::iterate(&reduced, Criterion::Relative(1e-10), jlu, ws, &mut lambda).is_ok()
     };
