@@ -8,10 +8,11 @@ pub const SMALL_SOLVE_MAX: usize = 4;
 /// Solves A x = `x` in place, A (column-major, `x.len()` square, overwritten by its factors) by
 /// Gaussian elimination with partial pivoting in the order of operations of nalgebra's `LU` and
 /// `solve_mut` (the first largest |pivot|, multipliers times the pivot's inverse, column-wise
-/// updates), so that the results are nalgebra's (which the warm start's predicted equations used
-/// before), without its identity padding, permutation sequence and generic loops (which took
-/// about 0.6k instructions a Newton step on the slider-crank, this about 0.2k). False where U has
-/// a zero pivot (singular).
+/// updates), without its identity padding, permutation sequence and generic loops (which took
+/// about 0.6k instructions a Newton step on the slider-crank, this about 0.2k). The back
+/// substitution multiplies by the pivots' inverses where nalgebra divides by the pivots (1.5 % of
+/// the slider-crank's time a sample, `examples/time_samples`): the results are nalgebra's within
+/// rounding. False where U has a zero pivot (singular).
 #[inline(always)]
 pub fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
     debug_assert!(x.len() <= SMALL_SOLVE_MAX && a.len() == x.len() * x.len());
@@ -32,6 +33,8 @@ pub fn solve_small(a: &mut [f64], x: &mut [f64]) -> bool {
 fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<(f64, f64)> {
     let (a, x) = (&mut a[..M * M], &mut x[..M]);
     let mut swap = [0; SMALL_SOLVE_MAX];
+    // The pivots' inverses, which the back substitution multiplies by (see below).
+    let mut inverse = [0.0; SMALL_SOLVE_MAX];
     // (A NaN pivot becomes the smallest, which the equilibrated solve refuses.)
     let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
     for i in 0..M {
@@ -64,6 +67,7 @@ fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<(f64, f64
             }
         }
         let inv = 1.0 / diag;
+        inverse[i] = inv;
         for r in 0..M {
             if r > i {
                 a[i * M + r] *= inv;
@@ -96,7 +100,9 @@ fn solve_fixed<const M: usize>(a: &mut [f64], x: &mut [f64]) -> Option<(f64, f64
         if diag == 0.0 {
             return None;
         }
-        let xi = x[i] / diag;
+        // Times the pivot's inverse, not divided by it: each unknown waits for the one before,
+        // and a division is the slowest link of that chain (see `super::dense`'s solves).
+        let xi = x[i] * inverse[i];
         x[i] = xi;
         for r in 0..i {
             x[r] -= xi * a[i * M + r];
@@ -174,10 +180,10 @@ mod tests {
         }
     }
 
-    /// The small solve gives nalgebra's LU solution bit for bit (it replaces it in the warm
+    /// The small solve gives nalgebra's LU solution within rounding (it replaces it in the warm
     /// start's predicted equations), with and without pivoting, and refuses a singular matrix.
     #[test]
-    fn small_solve_matches_nalgebra_bit_for_bit() {
+    fn small_solve_matches_nalgebra_to_rounding() {
         let mut next = uniform(7);
         for m in 1..=SMALL_SOLVE_MAX {
             for trial in 0..20 {
@@ -196,10 +202,11 @@ mod tests {
                 assert!(padded.lu().solve_mut(&mut expected));
                 let (mut factors, mut got) = (a.as_slice().to_vec(), x.as_slice().to_vec());
                 assert!(solve_small(&mut factors, &mut got));
-                assert_eq!(
-                    &got[..],
-                    &expected.as_slice()[..m],
-                    "m = {m}, trial {trial}"
+                let expected = nalgebra::DVector::from_column_slice(&expected.as_slice()[..m]);
+                let apart = (nalgebra::DVector::from_column_slice(&got) - &expected).amax();
+                assert!(
+                    apart <= 1e-12 * expected.amax(),
+                    "m = {m}, trial {trial}: {apart:e}"
                 );
                 let back = &a * nalgebra::DVector::from_column_slice(&got);
                 assert!((back - &x).amax() < 1e-8, "m = {m}, trial {trial}");
