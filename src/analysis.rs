@@ -308,29 +308,27 @@ impl<'s> Analysis<'s> {
             from.clone_from(&samples[last].position);
         } else {
             // Assemble at the drives' URDF values first: the branch nearest the written configuration.
-            let q0 = model.q0();
-            let zero = vec![0.0; model.nv()];
-            from = model
-                .drivers()
-                .iter()
-                .map(|d| {
-                    model
-                        .joint_coordinate(d.joint, &q0, &zero)
-                        .expect("driven joints have a coordinate")
-                        .0
-                })
-                .collect();
+            // Until a sample is solved `kin.q` is the URDF configuration q0 (`Kinematics::new`
+            // starts there and a failed sample restores it): no copy of q0 is made. The rates'
+            // argument is any velocity (only the positions are taken).
+            let (q0, v) = (self.kin.q.as_slice(), self.kin.v.as_slice());
+            from.clear();
+            from.extend(model.drivers().iter().map(|d| {
+                model
+                    .joint_coordinate(d.joint, q0, v)
+                    .expect("driven joints have a coordinate")
+                    .0
+            }));
         }
         let first = self.last_solved.is_none();
-        let reference = DriveTargets {
-            position: from.clone(),
-            velocity: vec![0.0; from.len()],
-            acceleration: vec![0.0; from.len()],
-        };
+        // The reference assembly at `from`, written over the targets' positions (`set_targets`
+        // restores the sample's right after): the position solve reads no rates, and a
+        // `DriveTargets` of its own was three allocations dropped within the sample.
+        self.targets.position.clone_from(&from);
         // Also factorises φ_q at the start, which the continuation's tangent needs.
         let reference_iterations = self
             .kin
-            .solve_position(model, &reference)
+            .solve_position(model, &self.targets)
             .map_err(|f| self.no_assembly(k, f, first))?;
         self.set_targets(k);
         // Drives already at the targets (a first sample at the URDF values, the usual start of a
@@ -342,9 +340,11 @@ impl<'s> Analysis<'s> {
         let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
         let converged = reference_iterations < crate::kinematics::MAX_NEWTON;
         if !(converged && same(&from, &self.targets.position)) {
-            let to = self.targets.position.clone();
-            self.continue_drives(&from, &to)
-                .map_err(|f| self.no_assembly(k, f, false))?;
+            // (Taken out for the continuation, which does not read the targets: no clone.)
+            let to = std::mem::take(&mut self.targets.position);
+            let continued = self.continue_drives(&from, &to);
+            self.targets.position = to;
+            continued.map_err(|f| self.no_assembly(k, f, false))?;
             // Exactly at the targets (the last step ends there up to rounding).
             self.kin
                 .solve_position(model, &self.targets)

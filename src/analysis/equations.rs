@@ -7,7 +7,7 @@
 //! copying of storage, which was a good part of the per-sample cost on small mechanisms).
 
 use super::ZERO_SPEED;
-use crate::constraints::{FrictionGeometry, Model};
+use crate::constraints::{FrictionGeometry, Model, SparseVec};
 use crate::friction;
 use crate::kinematics::Kinematics;
 use crate::model::JointKind;
@@ -34,16 +34,19 @@ pub(super) struct Equations {
     pub friction_in_b: bool,
     /// Every joint's position and rate (None: no coordinate), for this sample.
     coordinates: Vec<Option<(f64, f64)>>,
-    /// Scratch for the friction geometry of a joint that has no term.
+    /// Scratch for the friction geometry of a joint that has neither a term nor a resting one.
     unit: FrictionGeometry,
     /// Terms not used by this sample, kept with their storage for the next.
     spare_terms: Vec<FrictionTerm>,
-    /// Per joint: its geometry (unsigned) when the model says it is the same at every
-    /// configuration ([`Model::friction_geometry_is_fixed`]), computed once; empty until the
-    /// first sample.
-    fixed: Vec<Option<FrictionGeometry>>,
-    /// Per term: whether its geometry's load rows and pattern are its joint's `fixed` ones, so
-    /// that only the signed direction's values need writing.
+    /// Per joint: when the model says its geometry is the same at every configuration, bit for
+    /// bit ([`Model::friction_geometry_is_fixed`]), its unsigned direction (empty until the
+    /// joint's first term computes it), else None; empty until the first sample. The geometry
+    /// itself is computed into the term that takes the joint, and kept there: a copy of each,
+    /// kept besides and cloned into the terms, was 25 allocations of the first sample on the
+    /// targets' slider-crank (the directions are 4).
+    fixed: Vec<Option<SparseVec>>,
+    /// Per term: whether its geometry is its joint's fixed one (load rows and pattern), so that
+    /// only the signed direction's values need writing.
     holds_fixed: Vec<bool>,
 }
 
@@ -111,7 +114,16 @@ impl Equations {
         self.coordinates.resize(nj, None);
         model.joint_coordinates_at(q, v, &kin.eval, &mut self.coordinates);
         if self.fixed.len() != nj {
-            self.fixed = fixed_geometries(scene, kin);
+            self.fixed = scene
+                .friction
+                .iter()
+                .enumerate()
+                .map(|(j, f)| {
+                    f.law
+                        .filter(|law| model.friction_geometry_is_fixed(j, law))
+                        .map(|_| SparseVec::new())
+                })
+                .collect();
         }
         let Self {
             b,
@@ -134,10 +146,10 @@ impl Equations {
         holds_fixed.truncate(terms.len());
         holds_fixed.resize(terms.len(), false);
         // With redundant constraints the load rows are reduced at every sample.
-        let fixed = if kin.reduction.is_none() {
-            &fixed[..]
+        let fixed: &mut [Option<SparseVec>] = if kin.reduction.is_none() {
+            fixed
         } else {
-            &[]
+            &mut []
         };
         // Terms are written over the last sample's (keeping their storage), `used` of them.
         let mut used = 0;
@@ -170,24 +182,29 @@ impl Equations {
             let constant = -f.damping * rate + if f.law.is_some() { 0.0 } else { s * f.constant };
             *friction_in_b |= constant != 0.0;
             let term = f.law.is_some() && s != 0.0;
-            if let (true, Some(Some(g))) = (term, fixed.get(j)) {
-                // The geometry kept from the first sample: only the direction's signs are new.
+            if let (true, Some(Some(dir))) = (term, fixed.get_mut(j)) {
+                // The geometry the term kept from an earlier sample: only the direction's signs
+                // are new. (A term taking the joint computes it, the same at any configuration.)
                 term_slot(terms, spare_terms, holds_fixed, used, (j, law, f.constant));
                 let t = &mut terms[used];
                 if !(holds_fixed[used] && t.joint == j) {
                     (t.joint, t.law, t.constant) = (j, law, f.constant);
-                    t.geometry.dir.clone_from(&g.dir);
-                    t.geometry.load.clone_from(&g.load);
+                    model.friction_geometry_at(j, &law, q, v, &kin.eval, &mut t.geometry);
+                    if dir.is_empty() {
+                        dir.clone_from(&t.geometry.dir);
+                    }
                     holds_fixed[used] = true;
                 }
                 used += 1;
-                for (e, &(i, d)) in t.geometry.dir.iter_mut().zip(&g.dir) {
+                for (e, &(i, d)) in t.geometry.dir.iter_mut().zip(&*dir) {
                     b[i] += constant * d;
                     e.1 = d * s;
                 }
                 continue;
             }
-            // A moving joint's geometry goes straight into its term; the others' into `unit`.
+            // A moving joint's geometry goes straight into its term, a resting one's into its
+            // resting term (over a spare term's storage: computed into `unit` and cloned, it also
+            // took `unit`'s four allocations), the others' into `unit`.
             let geometry = if term {
                 term_slot(terms, spare_terms, holds_fixed, used, (j, law, f.constant));
                 holds_fixed[used] = false;
@@ -195,6 +212,16 @@ impl Equations {
                 used += 1;
                 (t.joint, t.law, t.constant) = (j, law, f.constant);
                 &mut t.geometry
+            } else if at_rest && f.law.is_some() {
+                let mut rest = spare_terms.pop().unwrap_or_else(|| FrictionTerm {
+                    joint: j,
+                    geometry: FrictionGeometry::default(),
+                    law,
+                    constant: f.constant,
+                });
+                (rest.joint, rest.law, rest.constant) = (j, law, f.constant);
+                resting.push(rest);
+                &mut resting.last_mut().expect("just pushed").geometry
             } else {
                 &mut *unit
             };
@@ -211,18 +238,6 @@ impl Equations {
                 for e in &mut geometry.dir {
                     e.1 *= s;
                 }
-            } else if at_rest && f.law.is_some() {
-                // Over a spare term's storage (a clone of `unit` was four allocations).
-                let mut rest = spare_terms.pop().unwrap_or_else(|| FrictionTerm {
-                    joint: j,
-                    geometry: FrictionGeometry::default(),
-                    law,
-                    constant: f.constant,
-                });
-                (rest.joint, rest.law, rest.constant) = (j, law, f.constant);
-                rest.geometry.dir.clone_from(&unit.dir);
-                rest.geometry.load.clone_from(&unit.load);
-                resting.push(rest);
             }
         }
         // (Asked first: a drain of nothing still costs its setup and its drop.)
@@ -231,26 +246,6 @@ impl Equations {
         }
         holds_fixed.truncate(used);
     }
-}
-
-/// Per joint of `scene`, its friction geometry when the model says it is the same at every
-/// configuration (computed here, at `kin`'s, which is as good as any), else None.
-fn fixed_geometries(scene: &Scene, kin: &Kinematics) -> Vec<Option<FrictionGeometry>> {
-    let model = scene.model.as_ref();
-    let (q, v) = (kin.q.as_slice(), kin.v.as_slice());
-    scene
-        .friction
-        .iter()
-        .enumerate()
-        .map(|(j, f)| {
-            let law = f.law?;
-            model.friction_geometry_is_fixed(j, &law).then(|| {
-                let mut g = FrictionGeometry::default();
-                model.friction_geometry_at(j, &law, q, v, &kin.eval, &mut g);
-                g
-            })
-        })
-        .collect()
 }
 
 /// The speeds against which a relative velocity counts as zero: the largest link angular speed

@@ -111,6 +111,8 @@ impl Scatter {
             && self.0[rows..rows + nnz] == jac.col[..];
         if !kept {
             self.0.clear();
+            // Its final length at once (extended three times, it grew twice).
+            self.0.reserve_exact(rows + 2 * nnz);
             self.0.extend_from_slice(&jac.row_ptr);
             self.0.extend_from_slice(&jac.col);
             for (r, bounds) in jac.row_ptr[..=n].windows(2).enumerate() {

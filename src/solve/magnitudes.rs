@@ -209,8 +209,9 @@ pub struct Magnitudes {
     f: Vec<f64>,
     /// Those of the iterate before.
     prev: Vec<f64>,
-    /// F(f), then Newton's step (I − ∇h B)⁻¹F.
-    step: DVector<f64>,
+    /// F(f), then Newton's step (I − ∇h B)⁻¹F (a `Vec`, sized as `f` without giving back
+    /// storage: a `DVector` of the friction ranges' extra term was reallocated each way).
+    step: Vec<f64>,
     /// LU of I − ∇h B beyond [`SMALL_SOLVE_MAX`] terms (fewer are solved on the stack).
     jacobian: Option<Lu>,
     /// A second set of a residual evaluation's buffers, for the line search's start
@@ -275,9 +276,7 @@ impl Magnitudes {
         // friction-range problems of a sample, and the next sample drops it again).
         self.f.resize(t, 0.0);
         self.prev.resize(t, 0.0);
-        if self.step.len() != t {
-            self.step = DVector::zeros(t);
-        }
+        self.step.resize(t, 0.0);
         if t > SMALL_SOLVE_MAX && self.jacobian.as_ref().is_none_or(|lu| lu.dim() != t) {
             self.jacobian = Some(Lu::new(t));
         }
@@ -390,7 +389,8 @@ impl Magnitudes {
                 for ((s, f), fl) in self.step.iter_mut().zip(&self.f).zip(f_of_lambda) {
                     *s = f - fl;
                 }
-                lu.solve(&mut self.step);
+                // (One right-hand side: the arithmetic of `Lu::solve`.)
+                lu.solve_many(&mut self.step);
                 self.prev.copy_from_slice(&self.f);
                 Some(lu.pivot_ratio)
             }
@@ -413,7 +413,7 @@ impl Magnitudes {
         let (f, fl) = (&self.f[..T], &f_of_lambda[..T]);
         let mut x: [f64; T] = std::array::from_fn(|k| f[k] - fl[k]);
         let ratio = solve_equilibrated::<T>(c.as_flattened_mut(), &mut x)?;
-        self.step.as_mut_slice()[..T].copy_from_slice(&x);
+        self.step[..T].copy_from_slice(&x);
         // (A copy of T entries, not a call to memcpy.)
         self.prev[..T].copy_from_slice(&self.f[..T]);
         Some(ratio)

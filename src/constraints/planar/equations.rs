@@ -88,6 +88,18 @@ impl Row {
         }
     }
 
+    /// The number of columns [`Self::columns_into`] writes: three a body.
+    pub fn column_count(&self) -> usize {
+        let body = |b: &BodyRef| if b.is_some() { 3 } else { 0 };
+        match self {
+            Row::Coincident { i, j, .. }
+            | Row::Projection { i, j, .. }
+            | Row::Angle { i, j, .. } => body(j) + body(i),
+            Row::Constant(_) => 0,
+            Row::Sum(terms) => terms.iter().map(|(_, row)| row.column_count()).sum(),
+        }
+    }
+
     /// The columns of the row's φ_q entries, in the order [`Self::jacobian_into`] writes them.
     pub fn columns_into(&self, out: &mut Vec<usize>) {
         let mut body = |b: BodyRef| {

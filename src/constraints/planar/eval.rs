@@ -301,11 +301,21 @@ impl PlanarModel {
         if jac.nrows() == self.rows.len() && jac.ncols == self.nv() {
             return;
         }
-        *jac = Jacobian::new(self.nv());
+        // Over `jac`'s storage, each vector sized once from the rows' counts (written row by row
+        // into a new matrix they grew by doubling: nine allocations and reallocations of the
+        // first sample on the targets' slider-crank, against two).
+        let entries = self.rows.iter().map(Row::column_count).sum();
+        jac.ncols = self.nv();
+        jac.row_ptr.clear();
+        jac.row_ptr.reserve_exact(self.rows.len() + 1);
+        jac.row_ptr.push(0);
+        jac.col.clear();
+        jac.col.reserve_exact(entries);
         for eq in &self.rows {
             eq.columns_into(&mut jac.col);
             jac.end_row();
         }
+        jac.val.clear();
         jac.val.resize(jac.col.len(), 0.0);
     }
 }
