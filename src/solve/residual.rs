@@ -126,14 +126,28 @@ pub(super) fn evaluate_laws(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspa
         },
     );
     let l = lambda.as_slice();
+    let dot = |row: &[(usize, f64)]| -> f64 { row.iter().map(|&(c, v)| v * l[c]).sum() };
     for ((t, e), f) in p.terms.iter().zip(&mut ws.evaluated).zip(&mut ws.f) {
         let dim = t.law.load_dim();
-        e.load = [0.0; MAX_LOAD];
-        for (y, row) in e.load.iter_mut().zip(&t.geometry.load) {
-            *y = row.iter().map(|&(c, v)| v * l[c]).sum();
-        }
-        e.h = t.law.value(&e.load[..dim]);
-        *f = e.h + t.constant;
+        // Two load rows (a planar joint's): the loads in registers, the law evaluated on them,
+        // then stored. Written into `e.load` one by one and read back as a pair by the law, they
+        // made the read wait until the writes reached the cache (a failed store-to-load
+        // forwarding: a quarter of this function's time on the targets' slider-crank, `perf`).
+        let (load, h) = match (dim, &t.geometry.load[..]) {
+            (2, [r0, r1]) => {
+                let y = [dot(r0), dot(r1), 0.0, 0.0, 0.0, 0.0];
+                (y, t.law.value(&y[..2]))
+            }
+            _ => {
+                let mut y = [0.0; MAX_LOAD];
+                for (y, row) in y.iter_mut().zip(&t.geometry.load) {
+                    *y = dot(row);
+                }
+                (y, t.law.value(&y[..dim]))
+            }
+        };
+        (e.load, e.h) = (load, h);
+        *f = h + t.constant;
     }
     ws.evaluated_lambda.clear();
     ws.evaluated_lambda.extend_from_slice(l);
