@@ -271,6 +271,7 @@ impl Lu {
 /// Equilibrates the column-major n × n `a` (rows, then columns, to unit max-norm; the scales into
 /// `rs` and `cs`) and factorises it in place, P·R·A·C = L·U with partial pivoting (the row order in
 /// `perm`). Some(smallest / largest |pivot|), None for an exactly singular (or non-finite) matrix.
+/// U is stored as D U′ with U′'s unit diagonal replaced by D⁻¹ (see [`solve_kernel`]).
 ///
 /// Max-norms by plain comparisons (no NaN care needed: a NaN fails the pivot test).
 #[inline(always)]
@@ -353,18 +354,27 @@ fn factor_kernel(
                 }
             }
         }
+        // Row k of U, used: kept as D U′ (see the solves), U′'s row k over the pivot's inverse
+        // on the diagonal.
+        for j in k + 1..n {
+            a[j * n + k] *= inv;
+        }
+        a[k * n + k] = inv;
     });
     Some(pmin / pmax)
 }
 
 /// b ← A⁻¹b with the factors of [`factor_kernel`]: L U = P R A C, so (R A C) y = R b, x = C y.
 ///
-/// The substitutions multiply by the inverse of U's diagonal rather than divide by it, here and
-/// in the transposed solves: each unknown waits for the one before, and a division (about 14
-/// cycles) is the slowest link of that chain, while the inverse does not wait for it. The
-/// instructions are the same; the targets' slider-crank took 5 % less time a sample so
-/// (`examples/time_samples`: 1.85 → 1.75 µs on its regular samples, the whole run 2.15 → 2.05),
-/// within a rounding of the quotient.
+/// U is kept as D U′, U′ unit upper triangular and D's inverse on the diagonal (the pivots'
+/// inverses, which the elimination computes anyway): the substitutions, here and in the
+/// transposed solves, then scale by D⁻¹ apart from their chains and never wait in them for a
+/// division or a scaling. Each unknown waits for the one before, and a division (about 14
+/// cycles) was the slowest link of that chain. On the targets' slider-crank, with the same
+/// instructions, multiplying by the inverse in the chain took 5 % less time a sample than
+/// dividing (`examples/time_samples`: 1.85 → 1.75 µs on its regular samples), taking the
+/// scaling out of it 2 % more (1.955 → 1.917 µs the whole run); the results differ within
+/// rounding.
 #[inline(always)]
 fn solve_kernel(
     n: usize,
@@ -389,11 +399,12 @@ fn solve_kernel(
             }
         }
     }
-    // Backward with U, column by column.
+    // Backward with U = D U′: U′x = D⁻¹t, column by column (U′ has a unit diagonal).
+    for j in 0..n {
+        tmp[j] *= a[j * n + j];
+    }
     for j in (0..n).rev() {
-        // (Times the inverse: see above.)
-        let tj = tmp[j] * (1.0 / a[j * n + j]);
-        tmp[j] = tj;
+        let tj = tmp[j];
         if tj != 0.0 {
             for i in 0..j {
                 tmp[i] -= a[j * n + i] * tj;
@@ -444,9 +455,12 @@ fn solve_transpose_kernel(
         for j in 0..i {
             s += a[i * n + j] * tmp[j];
         }
-        // (Times the inverse, as in `solve_kernel`.)
-        tmp[i] = (tmp[i] - s) * (1.0 / a[i * n + i]);
+        tmp[i] -= s;
     });
+    // Uᵀ = U′ᵀD: the unit-triangular solve above gave D w.
+    for i in 0..n {
+        tmp[i] *= a[i * n + i];
+    }
     unroll!(for k in 0..n => {
         let i = n - 1 - k;
         let mut s = -0.0;
@@ -506,12 +520,17 @@ fn solve_transpose_lanes_kernel(
     // Unrolled (see [`unroll!`]): with a literal n every index below is a constant.
     unroll!(for i in 0..n => {
         let s = lanes_dot(a, n, i, 0..i, t);
-        // (Times the inverse, as in `solve_kernel`.)
-        let d = 1.0 / a[i * n + i];
         for (x, s) in t[i].iter_mut().zip(s) {
-            *x = (*x - s) * d;
+            *x -= s;
         }
     });
+    // (D w from the unit-triangular solve, as in `solve_transpose_kernel`.)
+    for i in 0..n {
+        let d = a[i * n + i];
+        for x in t[i].iter_mut() {
+            *x *= d;
+        }
+    }
     unroll!(for k in 0..n => {
         let i = n - 1 - k;
         let s = lanes_dot(a, n, i, i + 1..n, t);
