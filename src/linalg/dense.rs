@@ -463,8 +463,10 @@ fn solve_transpose_kernel(
     }
     unroll!(for k in 0..n => {
         let i = n - 1 - k;
+        // Summed from the far end, so that tᵢ₊₁, the unknown solved last, comes in last: summed
+        // from it, each row's sum waited for it through all of its additions.
         let mut s = -0.0;
-        for j in i + 1..n {
+        for j in (i + 1..n).rev() {
             s += a[i * n + j] * tmp[j];
         }
         tmp[i] -= s;
@@ -475,13 +477,13 @@ fn solve_transpose_kernel(
 }
 
 /// Σⱼ a[i·n + j] tⱼ over `js` (entries of column i of the column-major factors) lane by lane,
-/// each lane summed from −0.0 left to right as [`solve_transpose_kernel`] sums.
+/// each lane summed from −0.0 in the order of `js`, as [`solve_transpose_kernel`] sums.
 #[inline(always)]
 fn lanes_dot(
     a: &[f64],
     n: usize,
     i: usize,
-    js: std::ops::Range<usize>,
+    js: impl Iterator<Item = usize>,
     t: &[[f64; LANES]],
 ) -> [f64; LANES] {
     let mut s = [-0.0; LANES];
@@ -533,7 +535,8 @@ fn solve_transpose_lanes_kernel(
     }
     unroll!(for k in 0..n => {
         let i = n - 1 - k;
-        let s = lanes_dot(a, n, i, i + 1..n, t);
+        // (From the far end, as in `solve_transpose_kernel`.)
+        let s = lanes_dot(a, n, i, (i + 1..n).rev(), t);
         for (x, s) in t[i].iter_mut().zip(s) {
             *x -= s;
         }
