@@ -1,5 +1,6 @@
 //! Linear solvers for the per-sample systems: a small dense LU for small mechanisms, faer's sparse
-//! LU (its symbolic analysis reused while the pattern stays the same) for large ones, chosen by
+//! LU (its symbolic analysis reused while the pattern stays the same, its numeric factorisation
+//! redone over the kept pivot sequence while that stays acceptable) for large ones, chosen by
 //! size ([`Factorization::for_size`]), and a block elimination over the tree for a fully driven
 //! tree ([`TreeLu`]).
 

@@ -1,10 +1,15 @@
 //! faer's sparse LU behind a triplet interface, with the symbolic factorisation (column ordering
 //! and elimination structure) computed once and reused while the sparsity pattern is unchanged,
-//! as it is from one sample to the next.
+//! as it is from one sample to the next, and the numeric factorisation redone over the pivot
+//! sequence of the last full one while its pivots stay acceptable (a refactorisation, as KLU's).
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::perm::PermRef;
+use faer::sparse::linalg::lu::simplicial::{
+    factorize_simplicial_numeric_lu, factorize_simplicial_numeric_lu_scratch, SimplicialLu,
+};
 use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, SymbolicLu};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, Par};
 use nalgebra::DVector;
 use std::sync::Arc;
@@ -14,9 +19,10 @@ use std::sync::Arc;
 ///
 /// Everything that depends only on the pattern is made once and kept while the pattern stays:
 /// the compressed-column structure, where each triplet lands in it, the symbolic factorisation,
-/// the numeric factors' storage and the scratch memory. A factorisation then runs faer's numeric
-/// LU on values summed into place; nothing is allocated (at thousands of unknowns the
-/// allocations, copies and clears of building all that afresh were a fifth of a sample).
+/// the numeric factors' storage and the scratch memory. A factorisation then refactorises the
+/// values summed into place over the kept pivot sequence (or runs faer's numeric LU, see
+/// [`SparseLu::factor`]); nothing is allocated (at thousands of unknowns the allocations, copies
+/// and clears of building all that afresh were a fifth of a sample).
 ///
 /// While the pushed entries follow the kept pattern, each is summed into its compressed slot as
 /// it is pushed: the pattern check and the scatter are one pass over it, and the triplets' rows
@@ -49,13 +55,36 @@ pub struct SparseLu {
     /// The compressed-column values of the last factorised matrix (while `following`, the sums
     /// of the entries pushed so far).
     csc_vals: Vec<f64>,
+    /// faer's factors, for a pattern faer factorises with its supernodal variant (these are not
+    /// refactorised).
     numeric: NumericLu<usize, f64>,
-    /// Whether `numeric` holds the factors of the last factorisation.
-    factored: bool,
+    /// faer's simplicial factors and row permutation (forward, inverse) of the last full
+    /// factorisation, kept to reuse their storage (their values are copied into `plan`).
+    simplicial: SimplicialLu<usize, f64>,
+    row_perm: (Vec<usize>, Vec<usize>),
+    /// The fixed pivot sequence and factor patterns of the last full factorisation, with the
+    /// factors of the last factorisation (full or refactorised), for a simplicial pattern.
+    plan: Plan,
+    /// Which factors hold the last factorisation's result.
+    factored: Factored,
     /// Scratch for the factorisation and the solves (sized for both).
     scratch: MemBuffer,
     /// 1 after a successful factorisation, 0 after a failed one.
     pub pivot_ratio: f64,
+    /// How many factorisations ran faer's full LU (with its pivot search) rather than a
+    /// refactorisation over the kept pivot sequence (for tests and diagnostics).
+    full_factorisations: usize,
+}
+
+/// Which factors hold the result of the last factorisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Factored {
+    /// None (never factorised, or the last factorisation failed).
+    No,
+    /// [`Plan`]'s own (a simplicial pattern).
+    Plan,
+    /// faer's [`NumericLu`] (a supernodal pattern).
+    Faer,
 }
 
 /// The structure a [`SparseLu`] made for a pattern of triplets (the symbolic factorisation with
@@ -76,6 +105,9 @@ struct Structure {
     /// Per triplet, its slot in the compressed values.
     slot: Vec<u32>,
     symbolic: SymbolicLu<usize>,
+    /// Whether faer factorises this pattern with its simplicial (left-looking, column by column)
+    /// variant, whose factors can be read and refactorised; the supernodal one's cannot.
+    simplicial: bool,
 }
 
 impl std::fmt::Debug for SparseLu {
@@ -84,6 +116,7 @@ impl std::fmt::Debug for SparseLu {
             .field("n", &self.n)
             .field("entries", &self.vals.len())
             .field("factored", &self.factored)
+            .field("refactorable", &self.plan.valid)
             .field("pivot_ratio", &self.pivot_ratio)
             .finish_non_exhaustive()
     }
@@ -154,6 +187,11 @@ impl Structure {
         }
         let csc = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         let symbolic = factorize_symbolic_lu(csc.as_ref(), Default::default()).ok()?;
+        // faer does not say which variant it chose; its numeric scratch is exactly the simplicial
+        // one's for the simplicial variant, and larger for the supernodal one (which adds a
+        // transposed copy of the matrix to it).
+        let simplicial = symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default())
+            == factorize_simplicial_numeric_lu_scratch::<usize, f64>(n, n);
         Some(Self {
             pattern: rows
                 .iter()
@@ -163,6 +201,7 @@ impl Structure {
             csc,
             slot,
             symbolic,
+            simplicial,
         })
     }
 }
@@ -182,9 +221,13 @@ impl SparseLu {
             cursor: 0,
             csc_vals: vec![],
             numeric: NumericLu::new(),
-            factored: false,
+            simplicial: SimplicialLu::new(),
+            row_perm: (vec![], vec![]),
+            plan: Plan::default(),
+            factored: Factored::No,
             scratch: MemBuffer::new(StackReq::EMPTY),
             pivot_ratio: 0.0,
+            full_factorisations: 0,
         }
     }
 
@@ -277,13 +320,15 @@ impl SparseLu {
             return;
         }
         self.keep(pattern.0.clone());
-        self.factored = false;
+        self.factored = Factored::No;
         self.pivot_ratio = 0.0;
         self.clear();
     }
 
-    /// Keeps `s` as the pattern's structure, with values and scratch sized for it.
+    /// Keeps `s` as the pattern's structure, with values and scratch sized for it (and no pivot
+    /// sequence: the kept one was another pattern's).
     fn keep(&mut self, s: Arc<Structure>) {
+        self.plan.valid = false;
         self.csc_vals = vec![0.0; s.csc.row_idx().len()];
         let need = StackReq::any_of(&[
             s.symbolic
@@ -303,8 +348,17 @@ impl SparseLu {
     }
 
     /// Factorises the pushed entries; false if the matrix is singular.
+    ///
+    /// A pattern faer factorises column by column (its simplicial variant, the one of the
+    /// mechanisms' sparse Jacobians) is refactorised over the pivot sequence and factor patterns
+    /// of the last full factorisation: the matrices of successive samples differ only in their
+    /// values, and faer's per-column depth-first search of the factors' pattern, its pivot
+    /// search and its growth of the factors' storage were well over a third of its numeric LU
+    /// (at 6003 unknowns; a sample of the generated engine takes 37 % fewer instructions
+    /// without them). Should a kept pivot have become too small for the new values (or anything
+    /// be non-finite), faer's full factorisation runs instead and its pivot sequence is kept.
     pub fn factor(&mut self) -> bool {
-        self.factored = false;
+        self.factored = Factored::No;
         self.pivot_ratio = 0.0;
         let same = self.following
             && self
@@ -335,32 +389,315 @@ impl SparseLu {
         let s = self.structure.as_ref().expect("built above");
         let mat = SparseColMatRef::new(s.csc.as_ref(), &self.csc_vals);
         let stack = MemStack::new(&mut self.scratch);
-        let ok = s
-            .symbolic
-            .factorize_numeric_lu(&mut self.numeric, mat, Par::Seq, stack, Default::default())
+        let ok = if !s.simplicial {
+            let ok = s
+                .symbolic
+                .factorize_numeric_lu(&mut self.numeric, mat, Par::Seq, stack, Default::default())
+                .is_ok();
+            self.factored = if ok { Factored::Faer } else { Factored::No };
+            ok
+        } else if self.plan.valid && self.plan.refactor(&self.csc_vals) {
+            self.factored = Factored::Plan;
+            true
+        } else {
+            self.full_factorisations += 1;
+            let (fwd, inv) = &mut self.row_perm;
+            fwd.resize(self.n, 0);
+            inv.resize(self.n, 0);
+            let col_perm = s.symbolic.col_perm();
+            let ok = factorize_simplicial_numeric_lu(
+                fwd,
+                inv,
+                &mut self.simplicial,
+                mat,
+                col_perm,
+                stack,
+            )
             .is_ok();
-        self.factored = ok;
+            if ok {
+                // (A failed one leaves the kept sequence, which is still a valid one to try.)
+                self.plan
+                    .build(&self.simplicial, fwd, inv, col_perm, s.csc.as_ref());
+                self.factored = Factored::Plan;
+            }
+            ok
+        };
         self.pivot_ratio = if ok { 1.0 } else { 0.0 };
         ok
     }
 
     /// x ← A⁻¹x (or A⁻ᵀx).
     pub fn solve(&mut self, x: &mut DVector<f64>, transpose: bool) {
-        assert!(self.factored, "factorised before solving");
-        let s = self.structure.as_ref().expect("factorised");
-        let lu = LuRef::new_unchecked(&s.symbolic, &self.numeric);
-        let m = faer::MatMut::from_column_major_slice_mut(x.as_mut_slice(), self.n, 1);
-        let stack = MemStack::new(&mut self.scratch);
-        if transpose {
-            lu.solve_transpose_in_place_with_conj(Conj::No, m, Par::Seq, stack);
+        assert!(self.factored != Factored::No, "factorised before solving");
+        if self.factored == Factored::Plan {
+            self.plan.solve(x.as_mut_slice(), transpose);
         } else {
-            lu.solve_in_place_with_conj(Conj::No, m, Par::Seq, stack);
+            let s = self.structure.as_ref().expect("factorised");
+            let lu = LuRef::new_unchecked(&s.symbolic, &self.numeric);
+            let m = faer::MatMut::from_column_major_slice_mut(x.as_mut_slice(), self.n, 1);
+            let stack = MemStack::new(&mut self.scratch);
+            if transpose {
+                lu.solve_transpose_in_place_with_conj(Conj::No, m, Par::Seq, stack);
+            } else {
+                lu.solve_in_place_with_conj(Conj::No, m, Par::Seq, stack);
+            }
         }
         // Over the slice: nalgebra's iterator took four times the instructions an entry.
         if !x.as_slice().iter().all(|v| v.is_finite()) {
             x.fill(f64::NAN);
         }
     }
+}
+
+/// The smallest fraction of the largest entry a refactorisation's pivot may be of the column it is
+/// taken from (the entries at and below the diagonal of the partly eliminated matrix): threshold
+/// partial pivoting, which bounds the growth of the factors' entries as partial pivoting does
+/// (by 1 + 1/0.1 a step rather than 2), while the pivot sequence stays the one chosen for
+/// earlier values.
+const PIVOT_THRESHOLD: f64 = 0.1;
+
+/// A fixed pivot sequence with the patterns of the factors it gives, for refactorising matrices of
+/// one pattern as KLU's `klu_refactor` does (without its depth-first searches and pivot search):
+/// P A Q = L U with faer's row permutation P of a full factorisation and its column ordering Q.
+///
+/// Rows of the factors are pivot positions (rows of P A Q). L is stored without its unit
+/// diagonal, U's diagonal as reciprocals beside its strictly upper part. Each column's entries
+/// are in faer's order, which for U is a topological order of the column's elimination (an entry
+/// is eliminated only after those it depends on), so that a refactorisation of faer's matrix
+/// repeats faer's operations in faer's order and gives its factors bit for bit; the solves repeat
+/// faer's too. Indices are u32, halving their memory traffic.
+#[derive(Debug, Clone, Default)]
+struct Plan {
+    /// Whether the rest describes a full factorisation of the current pattern.
+    valid: bool,
+    /// P: `row_fwd[k]` is the row of A pivoted at position k, `row_inv` its inverse.
+    row_fwd: Vec<u32>,
+    row_inv: Vec<u32>,
+    /// Q: `col_fwd[j]` is the column of A eliminated j-th, `col_inv` its inverse.
+    col_fwd: Vec<u32>,
+    col_inv: Vec<u32>,
+    /// Per compressed slot of A, the pivot position of its row.
+    a_row: Vec<u32>,
+    /// Per column of P A Q, the range of its compressed slots in A.
+    a_range: Vec<(u32, u32)>,
+    /// L's strictly lower part by columns.
+    l_ptr: Vec<u32>,
+    l_row: Vec<u32>,
+    l_val: Vec<f64>,
+    /// U's strictly upper part by columns.
+    u_ptr: Vec<u32>,
+    u_row: Vec<u32>,
+    u_val: Vec<f64>,
+    /// 1 / U's diagonal (faer's solves multiply by the reciprocal too).
+    u_inv: Vec<f64>,
+    /// A column being eliminated, dense over pivot positions; zero between columns.
+    work: Vec<f64>,
+    /// The permuted right-hand side of a solve.
+    y: Vec<f64>,
+}
+
+impl Plan {
+    /// Takes the pivot sequence, the factors' patterns and their values from faer's full
+    /// factorisation `lu` (row permutation `row_fwd`/`row_inv`, column ordering `col`) of a
+    /// matrix of pattern `csc`. Allocates only where the new factors outgrow the kept storage.
+    fn build(
+        &mut self,
+        lu: &SimplicialLu<usize, f64>,
+        row_fwd: &[usize],
+        row_inv: &[usize],
+        col: PermRef<'_, usize>,
+        csc: SymbolicSparseColMatRef<'_, usize>,
+    ) {
+        let n = row_fwd.len();
+        let to_u32 = |i: usize| i as u32;
+        let (col_fwd, col_inv) = col.arrays();
+        set(&mut self.row_fwd, row_fwd.iter().map(|&i| to_u32(i)));
+        set(&mut self.row_inv, row_inv.iter().map(|&i| to_u32(i)));
+        set(&mut self.col_fwd, col_fwd.iter().map(|&i| to_u32(i)));
+        set(&mut self.col_inv, col_inv.iter().map(|&i| to_u32(i)));
+        set(
+            &mut self.a_row,
+            csc.row_idx().iter().map(|&r| to_u32(row_inv[r])),
+        );
+        let col_ptr = csc.col_ptr();
+        set(
+            &mut self.a_range,
+            col_fwd
+                .iter()
+                .map(|&c| (to_u32(col_ptr[c]), to_u32(col_ptr[c + 1]))),
+        );
+        // faer's L has its unit diagonal first in each column, its U the diagonal last.
+        let l = lu.l_factor_unsorted();
+        let u = lu.u_factor_unsorted();
+        for v in [&mut self.l_ptr, &mut self.u_ptr] {
+            v.clear();
+            v.push(0);
+        }
+        self.l_row.clear();
+        self.l_val.clear();
+        self.u_row.clear();
+        self.u_val.clear();
+        self.u_inv.clear();
+        for j in 0..n {
+            let (rows, vals) = (l.row_idx_of_col_raw(j), l.val_of_col(j));
+            debug_assert_eq!(rows[0], j, "L's diagonal first");
+            self.l_row.extend(rows[1..].iter().map(|&i| to_u32(i)));
+            self.l_val.extend_from_slice(&vals[1..]);
+            self.l_ptr.push(to_u32(self.l_row.len()));
+            let (rows, vals) = (u.row_idx_of_col_raw(j), u.val_of_col(j));
+            let last = rows.len() - 1;
+            debug_assert_eq!(rows[last], j, "U's diagonal last");
+            self.u_row.extend(rows[..last].iter().map(|&i| to_u32(i)));
+            self.u_val.extend_from_slice(&vals[..last]);
+            self.u_ptr.push(to_u32(self.u_row.len()));
+            self.u_inv.push(1.0 / vals[last]);
+        }
+        self.work.clear();
+        self.work.resize(n, 0.0);
+        self.y.resize(n, 0.0);
+        self.valid = true;
+    }
+
+    /// Refactorises the matrix of the kept pattern with compressed values `vals` over the kept
+    /// pivot sequence: a left-looking LU over the kept patterns, no search and no allocation.
+    /// False (the factors then unusable) if a pivot fails the [`PIVOT_THRESHOLD`] check or is
+    /// zero, or an entry is not finite: the caller then factorises afresh.
+    fn refactor(&mut self, vals: &[f64]) -> bool {
+        let Self {
+            a_row,
+            a_range,
+            l_ptr,
+            l_row,
+            l_val,
+            u_ptr,
+            u_row,
+            u_val,
+            u_inv,
+            work: x,
+            ..
+        } = self;
+        let mut finite = true;
+        for (j, &(lo, hi)) in a_range.iter().enumerate() {
+            let (lo, hi) = (lo as usize, hi as usize);
+            // The column of A, summed into zeros as faer sums it.
+            for (&r, &v) in a_row[lo..hi].iter().zip(&vals[lo..hi]) {
+                x[r as usize] += v;
+            }
+            // U's column: each entry final when reached (topological order), then eliminated
+            // with L's column below it.
+            let us = u_ptr[j] as usize..u_ptr[j + 1] as usize;
+            for (&k, u) in u_row[us.clone()].iter().zip(&mut u_val[us]) {
+                let k = k as usize;
+                let ukj = x[k];
+                x[k] = 0.0;
+                finite &= ukj.is_finite();
+                *u = ukj;
+                let ls = l_ptr[k] as usize..l_ptr[k + 1] as usize;
+                for (&i, &l) in l_row[ls.clone()].iter().zip(&l_val[ls]) {
+                    x[i as usize] -= l * ukj;
+                }
+            }
+            // The pivot against the column it could have been chosen from.
+            let ls = l_ptr[j] as usize..l_ptr[j + 1] as usize;
+            let pivot = x[j];
+            x[j] = 0.0;
+            let largest = l_row[ls.clone()]
+                .iter()
+                .fold(pivot.abs(), |m, &i| m.max(x[i as usize].abs()));
+            let accepted =
+                pivot != 0.0 && largest.is_finite() && pivot.abs() >= PIVOT_THRESHOLD * largest;
+            if !(accepted && finite) {
+                for &i in &l_row[ls] {
+                    x[i as usize] = 0.0;
+                }
+                return false;
+            }
+            let inv = 1.0 / pivot;
+            for (&i, l) in l_row[ls.clone()].iter().zip(&mut l_val[ls]) {
+                *l = x[i as usize] * inv;
+                x[i as usize] = 0.0;
+            }
+            u_inv[j] = inv;
+        }
+        true
+    }
+
+    /// x ← A⁻¹x (or A⁻ᵀx) with the factors, repeating faer's simplicial solves: P, L, U and Q
+    /// (Qᵀ, Uᵀ, Lᵀ and Pᵀ) in turn.
+    fn solve(&mut self, x: &mut [f64], transpose: bool) {
+        let Self {
+            row_fwd,
+            row_inv,
+            col_fwd,
+            col_inv,
+            l_ptr,
+            l_row,
+            l_val,
+            u_ptr,
+            u_row,
+            u_val,
+            u_inv,
+            y,
+            ..
+        } = self;
+        let n = y.len();
+        let l_col = |j: usize| {
+            let r = l_ptr[j] as usize..l_ptr[j + 1] as usize;
+            l_row[r.clone()].iter().zip(&l_val[r])
+        };
+        let u_col = |j: usize| {
+            let r = u_ptr[j] as usize..u_ptr[j + 1] as usize;
+            u_row[r.clone()].iter().zip(&u_val[r])
+        };
+        if !transpose {
+            for (yk, &r) in y.iter_mut().zip(row_fwd.iter()) {
+                *yk = x[r as usize];
+            }
+            for j in 0..n {
+                let yj = y[j];
+                for (&i, &l) in l_col(j) {
+                    y[i as usize] -= l * yj;
+                }
+            }
+            for j in (0..n).rev() {
+                let yj = y[j] * u_inv[j];
+                y[j] = yj;
+                for (&i, &u) in u_col(j).rev() {
+                    y[i as usize] -= u * yj;
+                }
+            }
+            for (xi, &k) in x.iter_mut().zip(col_inv.iter()) {
+                *xi = y[k as usize];
+            }
+        } else {
+            for (yk, &c) in y.iter_mut().zip(col_fwd.iter()) {
+                *yk = x[c as usize];
+            }
+            for j in 0..n {
+                let mut acc = 0.0;
+                for (&i, &u) in u_col(j) {
+                    acc += u * y[i as usize];
+                }
+                y[j] = (y[j] - acc) * u_inv[j];
+            }
+            for j in (0..n).rev() {
+                let mut acc = 0.0;
+                for (&i, &l) in l_col(j).rev() {
+                    acc += l * y[i as usize];
+                }
+                y[j] -= acc;
+            }
+            for (xi, &k) in x.iter_mut().zip(row_inv.iter()) {
+                *xi = y[k as usize];
+            }
+        }
+    }
+}
+
+/// Sets `v` to the items of `it`, in its kept storage.
+fn set<T>(v: &mut Vec<T>, it: impl Iterator<Item = T>) {
+    v.clear();
+    v.extend(it);
 }
 
 #[cfg(test)]
@@ -547,5 +884,240 @@ mod tests {
         assert!(solve(&mut lu, &[(0, 0, 1.0), (1, 1, 1.0), (3, 2, 1.0)]).is_none());
         // And back to a valid matrix.
         assert!(solve(&mut lu, &[(0, 0, 2.0), (1, 1, 4.0), (2, 2, 8.0)]).is_some());
+    }
+}
+
+#[cfg(test)]
+mod refactor_tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// A deterministic stream of numbers in [-1, 1) (xorshift).
+    struct Numbers(u64);
+
+    impl Numbers {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// The off-diagonal positions of a random n × n pattern (about `per_col` a column), with the
+    /// diagonal added by the callers.
+    fn random_pattern(n: usize, per_col: usize, numbers: &mut Numbers) -> Vec<(usize, usize)> {
+        let mut pattern = vec![];
+        for c in 0..n {
+            for _ in 0..per_col {
+                let r = ((numbers.next() + 1.0) * 0.5 * n as f64) as usize % n;
+                if r != c {
+                    pattern.push((r, c));
+                }
+            }
+        }
+        pattern
+    }
+
+    /// Pushes the diagonal `diag` and the off-diagonal `values` at `pattern`, and factorises.
+    fn factor(lu: &mut SparseLu, pattern: &[(usize, usize)], diag: &[f64], values: &[f64]) -> bool {
+        lu.clear();
+        for (c, &d) in diag.iter().enumerate() {
+            lu.push(c, c, d);
+        }
+        for (&(r, c), &v) in pattern.iter().zip(values) {
+            lu.push(r, c, v);
+        }
+        lu.factor()
+    }
+
+    fn dense(n: usize, pattern: &[(usize, usize)], diag: &[f64], values: &[f64]) -> DMatrix<f64> {
+        let mut a = DMatrix::zeros(n, n);
+        for (c, &d) in diag.iter().enumerate() {
+            a[(c, c)] += d;
+        }
+        for (&(r, c), &v) in pattern.iter().zip(values) {
+            a[(r, c)] += v;
+        }
+        a
+    }
+
+    /// A⁻¹b and A⁻ᵀb by `lu`.
+    fn solutions(lu: &mut SparseLu, b: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
+        let (mut x, mut y) = (b.clone(), b.clone());
+        lu.solve(&mut x, false);
+        lu.solve(&mut y, true);
+        (x, y)
+    }
+
+    /// Matrices of one random pattern with values that change from one to the next (not
+    /// diagonally dominant: faer's pivots are off the diagonal too) are refactorised over the
+    /// first one's pivot sequence, and their solutions and transposed solutions are a fresh
+    /// factorisation's to rounding, and solve the systems.
+    #[test]
+    fn refactorisations_of_changing_values_solve_as_a_fresh_factorisation() {
+        let n = 120;
+        let mut numbers = Numbers(0x2545_f491_4f6c_dd1d);
+        let pattern = random_pattern(n, 4, &mut numbers);
+        let diag0: Vec<f64> = (0..n).map(|_| numbers.next()).collect();
+        let vals0: Vec<f64> = pattern.iter().map(|_| numbers.next()).collect();
+        let ddiag: Vec<f64> = (0..n).map(|_| numbers.next()).collect();
+        let dvals: Vec<f64> = pattern.iter().map(|_| numbers.next()).collect();
+        let b = DVector::from_fn(n, |_, _| numbers.next());
+        let mut lu = SparseLu::new(n);
+        let mut refactored = 0;
+        for step in 0..20 {
+            let t = 0.01 * step as f64;
+            let diag: Vec<f64> = diag0.iter().zip(&ddiag).map(|(a, d)| a + t * d).collect();
+            let vals: Vec<f64> = vals0.iter().zip(&dvals).map(|(a, d)| a + t * d).collect();
+            let full_before = lu.full_factorisations;
+            assert!(factor(&mut lu, &pattern, &diag, &vals));
+            assert!(lu.structure.as_ref().unwrap().simplicial);
+            refactored += usize::from(lu.full_factorisations == full_before);
+            let (x, y) = solutions(&mut lu, &b);
+            let mut fresh = SparseLu::new(n);
+            assert!(factor(&mut fresh, &pattern, &diag, &vals));
+            let (fx, fy) = solutions(&mut fresh, &b);
+            let scale = fx.amax().max(fy.amax());
+            assert!((&x - &fx).amax() <= 1e-12 * scale, "step {step}");
+            assert!((&y - &fy).amax() <= 1e-12 * scale, "step {step}");
+            let a = dense(n, &pattern, &diag, &vals);
+            assert!((&a * &x - &b).amax() <= 1e-11 * scale * a.amax());
+            assert!((a.transpose() * &y - &b).amax() <= 1e-11 * scale * a.amax());
+        }
+        // Only the first factorisation (and any whose kept pivot failed the check) was full.
+        assert!(refactored >= 15, "{refactored} of 20 refactorised");
+    }
+
+    /// With columns diagonally dominant faer pivots on the diagonal whatever the values, so a
+    /// refactorisation of new values takes faer's pivots: its solves then give faer's own
+    /// factorisation's and solves' results bit for bit.
+    #[test]
+    fn refactorisation_with_faers_pivots_repeats_faer_bit_for_bit() {
+        let n = 80;
+        let mut numbers = Numbers(0x9e37_79b9_7f4a_7c15);
+        let pattern = random_pattern(n, 3, &mut numbers);
+        let mut lu = SparseLu::new(n);
+        for round in 0..3 {
+            let vals: Vec<f64> = pattern.iter().map(|_| numbers.next()).collect();
+            let diag: Vec<f64> = (0..n).map(|_| 20.0 + numbers.next()).collect();
+            assert!(factor(&mut lu, &pattern, &diag, &vals));
+            assert_eq!(lu.full_factorisations, 1, "round {round} refactorised");
+            let b = DVector::from_fn(n, |_, _| numbers.next());
+            let (x, y) = solutions(&mut lu, &b);
+            // faer itself on the same compressed matrix.
+            let s = lu.structure.as_ref().unwrap();
+            let mat = SparseColMatRef::new(s.csc.as_ref(), &lu.csc_vals);
+            let symbolic = factorize_symbolic_lu(s.csc.as_ref(), Default::default()).unwrap();
+            let mut numeric = NumericLu::new();
+            let mut mem = MemBuffer::new(StackReq::any_of(&[
+                symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
+                symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+            ]));
+            let faer_lu = symbolic
+                .factorize_numeric_lu(
+                    &mut numeric,
+                    mat,
+                    Par::Seq,
+                    MemStack::new(&mut mem),
+                    Default::default(),
+                )
+                .unwrap();
+            let (mut fx, mut fy) = (b.clone(), b.clone());
+            let m = faer::MatMut::from_column_major_slice_mut(fx.as_mut_slice(), n, 1);
+            faer_lu.solve_in_place_with_conj(Conj::No, m, Par::Seq, MemStack::new(&mut mem));
+            let m = faer::MatMut::from_column_major_slice_mut(fy.as_mut_slice(), n, 1);
+            faer_lu.solve_transpose_in_place_with_conj(
+                Conj::No,
+                m,
+                Par::Seq,
+                MemStack::new(&mut mem),
+            );
+            let bits = |v: &DVector<f64>| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&x), bits(&fx), "round {round}");
+            assert_eq!(bits(&y), bits(&fy), "round {round}");
+        }
+    }
+
+    /// The first matrix pivots on its diagonal (dominant); the second has the same pattern with
+    /// its diagonal tiny, then zero, and a cyclic permutation's entries of 1: the kept pivots
+    /// fail the check, faer factorises afresh with new pivots, and the solutions are right.
+    /// A non-finite entry falls back too (and gives a non-finite solution, as faer's), and the
+    /// next matrix is factorised correctly.
+    #[test]
+    fn a_kept_pivot_that_becomes_too_small_falls_back_to_a_full_factorisation() {
+        let n = 6;
+        let full: Vec<(usize, usize)> = (0..n)
+            .flat_map(|c| (0..n).filter(move |&r| r != c).map(move |r| (r, c)))
+            .collect();
+        let b = DVector::from_fn(n, |i, _| 1.0 + i as f64);
+        let mut lu = SparseLu::new(n);
+        let dominant = vec![10.0; n];
+        let ones = vec![0.5; full.len()];
+        assert!(factor(&mut lu, &full, &dominant, &ones));
+        assert!(factor(&mut lu, &full, &dominant, &ones));
+        assert_eq!(lu.full_factorisations, 1, "the same matrix refactorised");
+        let cyclic: Vec<f64> = full
+            .iter()
+            .map(|&(r, c)| if r == (c + 1) % n { 1.0 } else { 1e-3 })
+            .collect();
+        for (k, small) in [1e-9, 0.0].into_iter().enumerate() {
+            let diag = vec![small; n];
+            assert!(factor(&mut lu, &full, &dominant, &ones));
+            let before = lu.full_factorisations;
+            assert!(factor(&mut lu, &full, &diag, &cyclic));
+            assert_eq!(
+                lu.full_factorisations,
+                before + 1,
+                "diagonal {small}: no fallback"
+            );
+            assert_eq!(lu.pivot_ratio, 1.0);
+            let (x, y) = solutions(&mut lu, &b);
+            let a = dense(n, &full, &diag, &cyclic);
+            assert!((&a * &x - &b).amax() < 1e-12, "{k}");
+            assert!((a.transpose() * &y - &b).amax() < 1e-12, "{k}");
+            // The new pivot sequence is kept: the same matrix is now refactorised.
+            assert!(factor(&mut lu, &full, &diag, &cyclic));
+            assert_eq!(lu.full_factorisations, before + 1);
+        }
+        let mut nan = ones.clone();
+        nan[3] = f64::NAN;
+        let before = lu.full_factorisations;
+        lu.clear();
+        factor(&mut lu, &full, &dominant, &nan);
+        assert_eq!(lu.full_factorisations, before + 1, "a NaN refactorised");
+        let (x, _) = solutions(&mut lu, &b);
+        assert!(x.iter().all(|v| v.is_nan()));
+        assert!(factor(&mut lu, &full, &dominant, &ones));
+        let (x, _) = solutions(&mut lu, &b);
+        let a = dense(n, &full, &dominant, &ones);
+        assert!((&a * &x - &b).amax() < 1e-12);
+    }
+
+    /// A clone and an LU that adopts a pattern have no pivot sequence yet (it was chosen for
+    /// another's values): each first factorises fully, then refactorises, and solves right.
+    #[test]
+    fn clones_and_adopted_patterns_factorise_fully_first_then_refactorise() {
+        let n = 50;
+        let mut numbers = Numbers(0x1234_5678_9abc_def1);
+        let pattern = random_pattern(n, 3, &mut numbers);
+        let diag: Vec<f64> = (0..n).map(|_| 3.0 + numbers.next()).collect();
+        let vals: Vec<f64> = pattern.iter().map(|_| numbers.next()).collect();
+        let b = DVector::from_fn(n, |_, _| numbers.next());
+        let a = dense(n, &pattern, &diag, &vals);
+        let mut lu = SparseLu::new(n);
+        assert!(factor(&mut lu, &pattern, &diag, &vals));
+        let mut copy = lu.clone();
+        let mut adopted = SparseLu::new(n);
+        adopted.adopt(&lu.pattern().unwrap());
+        for other in [&mut copy, &mut adopted] {
+            for round in 0..2 {
+                assert!(factor(other, &pattern, &diag, &vals));
+                assert_eq!(other.full_factorisations, 1, "round {round}");
+                let (x, y) = solutions(other, &b);
+                assert!((&a * &x - &b).amax() < 1e-12);
+                assert!((a.transpose() * &y - &b).amax() < 1e-12);
+            }
+        }
     }
 }
