@@ -96,12 +96,15 @@ pub fn measure(
         2.0,
         "µs",
     ));
-    // The two engines in alternation, so that the ratio is not skewed by when each was timed.
+    // The two engines in alternation, so that the ratio is not skewed by when each was timed; for
+    // ten times as long as the rest, since a run of the large one takes about as long as the
+    // rest's whole time (0.18 s at N = 1000): over 0.2 s its median was that of three runs, and
+    // the ratio swung by ±20 % from one `tribo bench` to the next.
     let (small, large) = (
         inline_engine(engine_sizes.0, 0.1).scene()?,
         inline_engine(engine_sizes.1, 0.1).scene()?,
     );
-    let engines = time_alternating(&[&small, &large], &opts, min_seconds)?;
+    let engines = time_alternating(&[&small, &large], &opts, 10.0 * min_seconds)?;
     out.push(target(
         &format!(
             "inline engine t(N = {}) / t(N = {}) per sample",
