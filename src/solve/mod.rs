@@ -471,13 +471,7 @@ pub fn prepare(
     ws: &mut Workspace,
     frictionless: Option<&DVector<f64>>,
 ) {
-    ws.magnitudes_ready = false;
-    if jlu.pivot_ratio() < SINGULAR_POSITION || p.terms.is_empty() {
-        return;
-    }
-    if method != Method::FixedPoint {
-        ws.prepare(p, method, jlu, frictionless, 0);
-    }
+    prepare_keeping(p, method, jlu, ws, frictionless, 0);
 }
 
 /// [`prepare`] for Newton, of a problem whose terms are those of the problem `ws` last prepared
@@ -493,11 +487,25 @@ pub fn prepare_appended(
     kept: usize,
 ) {
     let kept = if ws.magnitudes_ready { kept } else { 0 };
+    prepare_keeping(p, Method::Newton, jlu, ws, frictionless, kept);
+}
+
+/// [`prepare`] and [`prepare_appended`]: `kept` columns of W taken from the last preparation.
+fn prepare_keeping(
+    p: &Problem,
+    method: Method,
+    jlu: &mut Factorization,
+    ws: &mut Workspace,
+    frictionless: Option<&DVector<f64>>,
+    kept: usize,
+) {
     ws.magnitudes_ready = false;
     if jlu.pivot_ratio() < SINGULAR_POSITION || p.terms.is_empty() {
         return;
     }
-    ws.prepare(p, Method::Newton, jlu, frictionless, kept);
+    if method != Method::FixedPoint {
+        ws.prepare(p, method, jlu, frictionless, kept);
+    }
 }
 
 /// [`solve`] after [`prepare`] of the same problem and method.
