@@ -480,14 +480,10 @@ struct Plan {
     a_row: Vec<u32>,
     /// Per column of P A Q, the range of its compressed slots in A.
     a_range: Vec<(u32, u32)>,
-    /// L's strictly lower part by columns.
-    l_ptr: Vec<u32>,
-    l_row: Vec<u32>,
-    l_val: Vec<f64>,
-    /// U's strictly upper part by columns.
-    u_ptr: Vec<u32>,
-    u_row: Vec<u32>,
-    u_val: Vec<f64>,
+    /// L's strictly lower part.
+    l: Columns,
+    /// U's strictly upper part.
+    u: Columns,
     /// 1 / U's diagonal (faer's solves multiply by the reciprocal too).
     u_inv: Vec<f64>,
     /// A column being eliminated, dense over pivot positions; zero between columns.
@@ -529,27 +525,17 @@ impl Plan {
         // faer's L has its unit diagonal first in each column, its U the diagonal last.
         let l = lu.l_factor_unsorted();
         let u = lu.u_factor_unsorted();
-        for v in [&mut self.l_ptr, &mut self.u_ptr] {
-            v.clear();
-            v.push(0);
-        }
-        self.l_row.clear();
-        self.l_val.clear();
-        self.u_row.clear();
-        self.u_val.clear();
+        self.l.clear();
+        self.u.clear();
         self.u_inv.clear();
         for j in 0..n {
             let (rows, vals) = (l.row_idx_of_col_raw(j), l.val_of_col(j));
             debug_assert_eq!(rows[0], j, "L's diagonal first");
-            self.l_row.extend(rows[1..].iter().map(|&i| to_u32(i)));
-            self.l_val.extend_from_slice(&vals[1..]);
-            self.l_ptr.push(to_u32(self.l_row.len()));
+            self.l.push(&rows[1..], &vals[1..]);
             let (rows, vals) = (u.row_idx_of_col_raw(j), u.val_of_col(j));
             let last = rows.len() - 1;
             debug_assert_eq!(rows[last], j, "U's diagonal last");
-            self.u_row.extend(rows[..last].iter().map(|&i| to_u32(i)));
-            self.u_val.extend_from_slice(&vals[..last]);
-            self.u_ptr.push(to_u32(self.u_row.len()));
+            self.u.push(&rows[..last], &vals[..last]);
             self.u_inv.push(1.0 / vals[last]);
         }
         self.work.clear();
@@ -566,12 +552,8 @@ impl Plan {
         let Self {
             a_row,
             a_range,
-            l_ptr,
-            l_row,
-            l_val,
-            u_ptr,
-            u_row,
-            u_val,
+            l,
+            u,
             u_inv,
             work: x,
             ..
@@ -585,36 +567,35 @@ impl Plan {
             }
             // U's column: each entry final when reached (topological order), then eliminated
             // with L's column below it.
-            let us = u_ptr[j] as usize..u_ptr[j + 1] as usize;
-            for (&k, u) in u_row[us.clone()].iter().zip(&mut u_val[us]) {
+            let us = u.range(j);
+            for (&k, ukj_out) in u.row[us.clone()].iter().zip(&mut u.val[us]) {
                 let k = k as usize;
                 let ukj = x[k];
                 x[k] = 0.0;
                 finite &= ukj.is_finite();
-                *u = ukj;
-                let ls = l_ptr[k] as usize..l_ptr[k + 1] as usize;
-                for (&i, &l) in l_row[ls.clone()].iter().zip(&l_val[ls]) {
-                    x[i as usize] -= l * ukj;
+                *ukj_out = ukj;
+                for (&i, &lik) in l.col(k) {
+                    x[i as usize] -= lik * ukj;
                 }
             }
             // The pivot against the column it could have been chosen from.
-            let ls = l_ptr[j] as usize..l_ptr[j + 1] as usize;
+            let ls = l.range(j);
             let pivot = x[j];
             x[j] = 0.0;
-            let largest = l_row[ls.clone()]
+            let largest = l.row[ls.clone()]
                 .iter()
                 .fold(pivot.abs(), |m, &i| m.max(x[i as usize].abs()));
             let accepted =
                 pivot != 0.0 && largest.is_finite() && pivot.abs() >= PIVOT_THRESHOLD * largest;
             if !(accepted && finite) {
-                for &i in &l_row[ls] {
+                for &i in &l.row[ls] {
                     x[i as usize] = 0.0;
                 }
                 return false;
             }
             let inv = 1.0 / pivot;
-            for (&i, l) in l_row[ls.clone()].iter().zip(&mut l_val[ls]) {
-                *l = x[i as usize] * inv;
+            for (&i, lij) in l.row[ls.clone()].iter().zip(&mut l.val[ls]) {
+                *lij = x[i as usize] * inv;
                 x[i as usize] = 0.0;
             }
             u_inv[j] = inv;
@@ -630,39 +611,27 @@ impl Plan {
             row_inv,
             col_fwd,
             col_inv,
-            l_ptr,
-            l_row,
-            l_val,
-            u_ptr,
-            u_row,
-            u_val,
+            l,
+            u,
             u_inv,
             y,
             ..
         } = self;
         let n = y.len();
-        let l_col = |j: usize| {
-            let r = l_ptr[j] as usize..l_ptr[j + 1] as usize;
-            l_row[r.clone()].iter().zip(&l_val[r])
-        };
-        let u_col = |j: usize| {
-            let r = u_ptr[j] as usize..u_ptr[j + 1] as usize;
-            u_row[r.clone()].iter().zip(&u_val[r])
-        };
         if !transpose {
             for (yk, &r) in y.iter_mut().zip(row_fwd.iter()) {
                 *yk = x[r as usize];
             }
             for j in 0..n {
                 let yj = y[j];
-                for (&i, &l) in l_col(j) {
+                for (&i, &l) in l.col(j) {
                     y[i as usize] -= l * yj;
                 }
             }
             for j in (0..n).rev() {
                 let yj = y[j] * u_inv[j];
                 y[j] = yj;
-                for (&i, &u) in u_col(j).rev() {
+                for (&i, &u) in u.col(j).rev() {
                     y[i as usize] -= u * yj;
                 }
             }
@@ -675,14 +644,14 @@ impl Plan {
             }
             for j in 0..n {
                 let mut acc = 0.0;
-                for (&i, &u) in u_col(j) {
+                for (&i, &u) in u.col(j) {
                     acc += u * y[i as usize];
                 }
                 y[j] = (y[j] - acc) * u_inv[j];
             }
             for j in (0..n).rev() {
                 let mut acc = 0.0;
-                for (&i, &l) in l_col(j).rev() {
+                for (&i, &l) in l.col(j).rev() {
                     acc += l * y[i as usize];
                 }
                 y[j] -= acc;
@@ -691,6 +660,46 @@ impl Plan {
                 *xi = y[k as usize];
             }
         }
+    }
+}
+
+/// A factor's strictly triangular part by columns, compressed: column j's rows (u32 pivot
+/// positions) and values at `ptr[j]..ptr[j + 1]`.
+#[derive(Debug, Clone, Default)]
+struct Columns {
+    ptr: Vec<u32>,
+    row: Vec<u32>,
+    val: Vec<f64>,
+}
+
+impl Columns {
+    /// No columns, in the kept storage.
+    fn clear(&mut self) {
+        self.ptr.clear();
+        self.ptr.push(0);
+        self.row.clear();
+        self.val.clear();
+    }
+
+    /// Appends a column of entries at `rows` with `vals`.
+    fn push(&mut self, rows: &[usize], vals: &[f64]) {
+        self.row.extend(rows.iter().map(|&i| i as u32));
+        self.val.extend_from_slice(vals);
+        self.ptr.push(self.row.len() as u32);
+    }
+
+    /// The slots of column j.
+    fn range(&self, j: usize) -> std::ops::Range<usize> {
+        self.ptr[j] as usize..self.ptr[j + 1] as usize
+    }
+
+    /// Column j's (row, value) pairs, in storage order.
+    fn col(
+        &self,
+        j: usize,
+    ) -> std::iter::Zip<std::slice::Iter<'_, u32>, std::slice::Iter<'_, f64>> {
+        let r = self.range(j);
+        self.row[r.clone()].iter().zip(&self.val[r])
     }
 }
 
