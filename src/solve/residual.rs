@@ -126,6 +126,7 @@ pub(super) fn evaluate_laws(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspa
         },
     );
     let l = lambda.as_slice();
+    // (A load row times λ, as `FrictionTerm::load` sums it.)
     let dot = |row: &[(usize, f64)]| -> f64 { row.iter().map(|&(c, v)| v * l[c]).sum() };
     for ((t, e), f) in p.terms.iter().zip(&mut ws.evaluated).zip(&mut ws.f) {
         let dim = t.law.load_dim();
@@ -140,9 +141,7 @@ pub(super) fn evaluate_laws(p: &Problem, lambda: &DVector<f64>, ws: &mut Workspa
             }
             _ => {
                 let mut y = [0.0; MAX_LOAD];
-                for (y, row) in y.iter_mut().zip(&t.geometry.load) {
-                    *y = dot(row);
-                }
+                t.load(l, &mut y);
                 (y, t.law.value(&y[..dim]))
             }
         };
