@@ -84,9 +84,10 @@ struct TermSized {
 impl LowRank {
     /// Computes W for this sample's terms. With `kept` > 0 the first `kept` terms of `p` are
     /// those of the problem last prepared, on the same φ_q: their columns of W are kept (moved
-    /// along when the number of terms changes), and only the others solved. The friction ranges at a joint at rest solve
-    /// the sample's problem with one term appended, on either side; a column solved alone has
-    /// the arithmetic of one solved with others ([`Factorization::solve_transpose_many`]).
+    /// along when the number of terms changes), and only the others solved. The friction ranges
+    /// at a joint at rest solve the sample's problem with one term appended, on either side; a
+    /// column solved alone has the arithmetic of one solved with others
+    /// ([`Factorization::solve_transpose_many`]).
     pub fn prepare(&mut self, p: &Problem, jlu: &mut Factorization, kept: usize) {
         let (n, t) = (p.b.len(), p.terms.len());
         // (Columns that W does not have are solved, whatever the caller says.)
